@@ -5,7 +5,7 @@
 mod plots;
 mod tables;
 
-pub use plots::{bode_svg, modes_vs_position_svg, BodeSeries};
+pub use plots::{bode_svg, modes_vs_position_svg, xy_svg, BodeSeries, XySeries};
 pub use tables::{
     frf_csv, frf_rows, modes_json, modes_table, read_frf_csv, FrfRow, ModeEntry, ModesReport,
     PositionModes,

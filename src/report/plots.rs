@@ -227,3 +227,87 @@ pub fn modes_vs_position_svg(path: &Path, report: &ModesReport) -> Result<(), Re
     }
     super::write_atomic(path, svg.as_bytes())
 }
+
+/// One curve of an [`xy_svg`] plot.
+#[derive(Debug, Clone)]
+pub struct XySeries {
+    /// Legend text.
+    pub label: String,
+    /// Points `(x, y)`, drawn in the given order.
+    pub points: Vec<(f64, f64)>,
+    /// Draw dashed (e.g. a reference or a simpler model).
+    pub dashed: bool,
+    /// Mark every point with a circle (e.g. measured or tabulated values).
+    pub markers: bool,
+}
+
+/// Line plot of `series` with linear axes, written atomically to `path`: the generic plot
+/// behind trends (frequency vs preload, vs position) and time histories.
+pub fn xy_svg(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[XySeries],
+) -> Result<(), ReportError> {
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let pts = || series.iter().flat_map(|s| s.points.iter().filter(finite));
+    let (x0, x1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p.0), b.max(p.0))
+    });
+    let (y0, y1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p.1), b.max(p.1))
+    });
+    if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) {
+        return Err(perr(path, "no finite point to plot"));
+    }
+    let pad = |a: f64, b: f64| {
+        let w = if b > a { b - a } else { a.abs().max(1.0) };
+        (a - 0.05 * w, b + 0.05 * w)
+    };
+    let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| perr(path, e))?;
+        let mut ch = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| perr(path, e))?;
+        ch.configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(|e| perr(path, e))?;
+        for (k, s) in series.iter().enumerate() {
+            let c = COLORS[k % COLORS.len()];
+            let p: Vec<(f64, f64)> = s.points.iter().filter(finite).copied().collect();
+            let style = c.stroke_width(2);
+            let anno = if s.dashed {
+                ch.draw_series(DashedLineSeries::new(p.clone(), 8, 5, style))
+                    .map_err(|e| perr(path, e))?
+            } else {
+                ch.draw_series(LineSeries::new(p.clone(), style))
+                    .map_err(|e| perr(path, e))?
+            };
+            anno.label(s.label.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+            });
+            if s.markers {
+                ch.draw_series(p.iter().map(|&q| Circle::new(q, 4, c.filled())))
+                    .map_err(|e| perr(path, e))?;
+            }
+        }
+        ch.configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| perr(path, e))?;
+        root.present().map_err(|e| perr(path, e))?;
+    }
+    super::write_atomic(path, svg.as_bytes())
+}
