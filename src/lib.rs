@@ -4,6 +4,7 @@
 #![warn(missing_docs)]
 
 pub mod coords;
+pub mod diagnose;
 pub mod elements;
 pub mod excite;
 pub mod linalg;

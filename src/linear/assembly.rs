@@ -72,9 +72,9 @@ pub enum LinearError {
 pub struct LinearDrive {
     model: DriveModel,
     mesh: Arc<ScrewMesh>,
-    k_s: DMatrix<f64>,
-    m_s: DMatrix<f64>,
-    reduction: Option<ScrewReduction>,
+    k_s: Arc<DMatrix<f64>>,
+    m_s: Arc<DMatrix<f64>>,
+    reduction: Option<Arc<ScrewReduction>>,
     elements: ElementSet,
     /// Screw DOFs held by rigid bearings (`bearing-compliance` off).
     fixed_dofs: Vec<usize>,
@@ -156,13 +156,44 @@ impl LinearDrive {
             model: model.clone(),
             coupling_dof,
             mesh: Arc::new(mesh),
-            k_s,
-            m_s,
-            reduction,
+            k_s: Arc::new(k_s),
+            m_s: Arc::new(m_s),
+            reduction: reduction.map(Arc::new),
             elements,
             fixed_dofs,
             groups,
             opts: opts.clone(),
+        })
+    }
+
+    /// The same drive with another parameter set: when `model` has the same screw (geometry,
+    /// material, mesh, modes), the same bearing positions and the same switches of the effects
+    /// that shape the screw's reduction (`screw-flexibility`, `bearing-compliance`), the screw
+    /// matrices and their reduction are shared (no re-meshing, no eigen-solve) and only the
+    /// elements and masses are rebuilt; otherwise this is [`LinearDrive::new`]. What a fit
+    /// over element parameters (stiffnesses, masses, coefficients) calls at every evaluation.
+    pub fn with_model(&self, model: &DriveModel) -> Result<Self, LinearError> {
+        let a = &self.model;
+        let same = a.screw == model.screw
+            && a.thrust_bearing.position == model.thrust_bearing.position
+            && a.radial_bearing.position == model.radial_bearing.position
+            && a.has(Effect::ScrewFlexibility) == model.has(Effect::ScrewFlexibility)
+            && a.has(Effect::BearingCompliance) == model.has(Effect::BearingCompliance);
+        if !same {
+            return Self::new(model, &self.opts);
+        }
+        model.validate()?;
+        Ok(LinearDrive {
+            model: model.clone(),
+            mesh: Arc::clone(&self.mesh),
+            k_s: Arc::clone(&self.k_s),
+            m_s: Arc::clone(&self.m_s),
+            reduction: self.reduction.clone(),
+            elements: ElementSet::from_model(model),
+            fixed_dofs: self.fixed_dofs.clone(),
+            coupling_dof: self.coupling_dof,
+            groups: Arc::clone(&self.groups),
+            opts: self.opts.clone(),
         })
     }
 
@@ -181,7 +212,7 @@ impl LinearDrive {
     /// The screw reduction (None for the full or rigid screw).
     #[must_use]
     pub fn reduction(&self) -> Option<&ScrewReduction> {
-        self.reduction.as_ref()
+        self.reduction.as_deref()
     }
 
     /// The elements.

@@ -43,24 +43,7 @@ impl ModalAnalysis {
             let h = h * deriv(om);
             (h.re.is_finite() && h.im.is_finite()).then_some(h)
         };
-        if let Some(lu) = &self.lu {
-            // residues r_j = (c_z v_j)(V⁻¹ B)_j, B = [0; b_η]
-            let bz = faer::Mat::<Complex64>::from_fn(2 * n, 1, |i, _| {
-                if i < n {
-                    Complex64::new(0.0, 0.0)
-                } else {
-                    Complex64::new(b_eta[i - n], 0.0)
-                }
-            });
-            let y = faer::linalg::solvers::Solve::solve(lu, bz);
-            let residues: Vec<Complex64> = (0..2 * n)
-                .map(|j| {
-                    let cv: Complex64 = (0..n)
-                        .map(|i| self.v[(i, j)] * (c_eta[i] / self.d[i]))
-                        .sum();
-                    cv * y[(j, 0)]
-                })
-                .collect();
+        if let Some(residues) = self.residues(&b_eta, &c_eta) {
             let pf = |f: f64| {
                 let iw = Complex64::new(0.0, omega(f));
                 let h: Complex64 = residues
@@ -96,7 +79,81 @@ impl ModalAnalysis {
     }
 }
 
+impl ModalAnalysis {
+    /// Residues `r_j = (c_z v_j)(V⁻¹ B)_j`, `B = [0; b_η]`, of every state-space eigenvalue for
+    /// modal input/output rows (None without partial fractions).
+    fn residues(&self, b_eta: &DVector<f64>, c_eta: &DVector<f64>) -> Option<Vec<Complex64>> {
+        let lu = self.lu.as_ref()?;
+        let n = self.phi.ncols();
+        let bz = faer::Mat::<Complex64>::from_fn(2 * n, 1, |i, _| {
+            if i < n {
+                Complex64::new(0.0, 0.0)
+            } else {
+                Complex64::new(b_eta[i - n], 0.0)
+            }
+        });
+        let y = faer::linalg::solvers::Solve::solve(lu, bz);
+        Some(
+            (0..2 * n)
+                .map(|j| {
+                    let cv: Complex64 = (0..n)
+                        .map(|i| self.v[(i, j)] * (c_eta[i] / self.d[i]))
+                        .sum();
+                    cv * y[(j, 0)]
+                })
+                .collect(),
+        )
+    }
+
+    /// How strongly each listed mode shows in the FRF of reduced output row `c_r`
+    /// (derivative order `order`) to input row `b_r`: the magnitude of the mode's own term at
+    /// its resonance, `|r_j|·|s_j|^order / |Re s_j|` (the height of its peak above the others),
+    /// in the FRF's unit; one value per entry of `modes`. Without partial fractions (an
+    /// ill-conditioned eigenvector matrix) the modal-coordinate estimate
+    /// `|c_η,j b_η,j|·ω^order / (2ζω²)` of the nearest real mode is used.
+    #[must_use]
+    pub fn mode_peaks(&self, b_r: &DVector<f64>, c_r: &DVector<f64>, order: u8) -> Vec<f64> {
+        let b_eta = self.phi.transpose() * b_r;
+        let c_eta = self.phi.transpose() * c_r;
+        let res = self.residues(&b_eta, &c_eta);
+        self.modes
+            .iter()
+            .map(|m| {
+                let s = self.s[m.index];
+                let w = s.norm();
+                let gain = w.powi(i32::from(order));
+                match &res {
+                    Some(r) => r[m.index].norm() * gain / (-s.re).max(1e-12 * w),
+                    None => {
+                        let j = (0..self.undamped_hz.len())
+                            .min_by(|&a, &b| {
+                                (self.undamped_hz[a] - m.freq_hz)
+                                    .abs()
+                                    .total_cmp(&(self.undamped_hz[b] - m.freq_hz).abs())
+                            })
+                            .unwrap_or(0);
+                        (c_eta[j] * b_eta[j]).abs() * gain
+                            / (2.0 * m.damping_ratio.max(1e-6) * w * w)
+                    }
+                }
+            })
+            .collect()
+    }
+}
+
 impl LinearSystem {
+    /// [`ModalAnalysis::mode_peaks`] for a channel pair.
+    pub fn mode_peaks(
+        &self,
+        modal: &ModalAnalysis,
+        input: &Channel,
+        output: &Channel,
+    ) -> Result<Vec<f64>, LinearError> {
+        let b = self.reduce_row(&input.row(self)?);
+        let c = self.reduce_row(&output.row(self)?);
+        Ok(modal.mode_peaks(&b, &c, output.order()))
+    }
+
     /// FRF `output / input` at `freqs_hz`, using a modal analysis of this system.
     pub fn frf(
         &self,

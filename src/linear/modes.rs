@@ -98,6 +98,9 @@ pub struct Mode {
     /// Complex shape in reduced coordinates (not serialised).
     #[serde(skip)]
     pub shape: DVector<Complex64>,
+    /// Index of this mode's eigenvalue in the state-space solution.
+    #[serde(skip)]
+    pub(crate) index: usize,
 }
 
 /// The modal model at one position: modes for listing, and the state-space eigen-decomposition
@@ -241,6 +244,7 @@ impl LinearSystem {
                 directions,
                 parts,
                 shape,
+                index: j,
             });
         }
         modes.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));

@@ -1,0 +1,166 @@
+//! Modal features: the measured modes per table position, and the same features computed
+//! from a model (frequency, damping, kinetic-energy shares, visibility per channel pair).
+
+use crate::linear::{Channel, LinearDrive, LinearError};
+use crate::model::DriveModel;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// A channel pair `input→output` (e.g. `motor.torque→motor.angle`).
+pub type ChannelPair = (String, String);
+
+/// The channel pairs a modal table without channel information is compared on: what a
+/// hammer test of a feed drive measures (paper 000: torque → motor angle; paper 003: hammer
+/// on the carriage in x, y, z).
+#[must_use]
+pub fn default_channels() -> Vec<ChannelPair> {
+    [
+        ("motor.torque", "motor.angle"),
+        ("table.force.x", "table.disp.x"),
+        ("table.force.y", "table.disp.y"),
+        ("table.force.z", "table.disp.z"),
+    ]
+    .iter()
+    .map(|(a, b)| ((*a).to_string(), (*b).to_string()))
+    .collect()
+}
+
+/// One measured mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeasuredMode {
+    /// Table position [m].
+    pub position_m: f64,
+    /// Mode number as given (1-based, per position).
+    pub mode: usize,
+    /// Natural frequency [Hz].
+    pub freq_hz: f64,
+    /// Damping ratio, if measured.
+    pub damping_ratio: Option<f64>,
+    /// Standard uncertainty of the frequency, relative (e.g. from the identification); `None`:
+    /// not known (a published table), the diagnosis' stated default is used.
+    pub freq_rel_sigma: Option<f64>,
+    /// Relative visibility per channel pair (peak height over the strongest peak of that
+    /// pair in the band); empty when the data do not say (a modal table).
+    pub visibility: BTreeMap<String, f64>,
+}
+
+/// Measured modes, with the channel pairs and the band they come from.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct MeasuredModes {
+    /// All modes, any order.
+    pub modes: Vec<MeasuredMode>,
+    /// Channel pairs measured (empty: unknown, e.g. a modal table).
+    pub channels: Vec<ChannelPair>,
+    /// Band of the data [Hz].
+    pub band_hz: (f64, f64),
+}
+
+impl MeasuredModes {
+    /// The distinct positions, ascending.
+    #[must_use]
+    pub fn positions(&self) -> Vec<f64> {
+        let mut p: Vec<f64> = self.modes.iter().map(|m| m.position_m).collect();
+        p.sort_by(f64::total_cmp);
+        p.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        p
+    }
+    /// The modes at position `x`, ascending frequency.
+    #[must_use]
+    pub fn at(&self, x: f64) -> Vec<&MeasuredMode> {
+        let mut v: Vec<&MeasuredMode> = self
+            .modes
+            .iter()
+            .filter(|m| (m.position_m - x).abs() < 1e-9)
+            .collect();
+        v.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+        v
+    }
+}
+
+/// One mode of a model at one position, as the diagnosis sees it.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModelMode {
+    /// Natural frequency [Hz].
+    pub freq_hz: f64,
+    /// Damping ratio.
+    pub damping_ratio: f64,
+    /// Dominant motion label.
+    pub dominant: String,
+    /// Kinetic-energy share per body part.
+    pub parts: BTreeMap<String, f64>,
+    /// Relative visibility per channel pair `in→out` (peak over the strongest model peak of
+    /// that pair in the band).
+    pub visibility: BTreeMap<String, f64>,
+}
+
+impl ModelMode {
+    /// Is the mode visible (≥ `threshold` relative peak) in any of the pairs?
+    #[must_use]
+    pub fn visible(&self, threshold: f64) -> bool {
+        self.visibility.values().any(|v| *v >= threshold)
+    }
+}
+
+/// Key of a channel pair in the visibility maps.
+#[must_use]
+pub fn pair_key(p: &ChannelPair) -> String {
+    format!("{}→{}", p.0, p.1)
+}
+
+/// The modes of `lin`'s model at each position in `band`, with their visibility on
+/// `channels`.
+pub fn model_modes(
+    lin: &LinearDrive,
+    positions: &[f64],
+    channels: &[ChannelPair],
+    band: (f64, f64),
+) -> Result<Vec<Vec<ModelMode>>, LinearError> {
+    let parsed: Vec<(String, Channel, Channel)> = channels
+        .iter()
+        .map(|p| Ok((pair_key(p), Channel::parse(&p.0)?, Channel::parse(&p.1)?)))
+        .collect::<Result<_, crate::linear::ChannelError>>()?;
+    positions
+        .iter()
+        .map(|&x| {
+            let sys = lin.at(x)?;
+            let a = sys.modes_below(band.1 * 1.3)?;
+            let mut vis: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); a.modes.len()];
+            for (key, i, o) in &parsed {
+                let peaks = sys.mode_peaks(&a, i, o)?;
+                let max = a
+                    .modes
+                    .iter()
+                    .zip(&peaks)
+                    .filter(|(m, _)| m.freq_hz >= band.0 && m.freq_hz <= band.1)
+                    .map(|(_, p)| *p)
+                    .fold(0.0, f64::max)
+                    .max(1e-300);
+                for (v, p) in vis.iter_mut().zip(&peaks) {
+                    v.insert(key.clone(), p / max);
+                }
+            }
+            Ok(a.modes
+                .iter()
+                .zip(vis)
+                .map(|(m, visibility)| ModelMode {
+                    freq_hz: m.freq_hz,
+                    damping_ratio: m.damping_ratio,
+                    dominant: m.dominant.clone(),
+                    parts: m.parts.clone(),
+                    visibility,
+                })
+                .collect())
+        })
+        .collect()
+}
+
+/// The modes of `model` (built from scratch), see [`model_modes`].
+pub fn modes_of(
+    model: &DriveModel,
+    positions: &[f64],
+    channels: &[ChannelPair],
+    band: (f64, f64),
+) -> Result<Vec<Vec<ModelMode>>, LinearError> {
+    let lin = LinearDrive::new(model, &crate::linear::LinearOptions::default())?;
+    model_modes(&lin, positions, channels, band)
+}

@@ -1,0 +1,835 @@
+//! The discrepancy workflow: find where a model and a measurement disagree, name the missing
+//! effect, add it, and show the gap shrink.
+//!
+//! 1. **Features**: measured modes per table position (a modal table, or modes identified from
+//!    FRFs), and the same from the model ([`features`]).
+//! 2. **Pair** measured with model modes by frequency and shape ([`pairing`]); the baseline's
+//!    partner's kinetic-energy shares track each mode through every parameter change.
+//! 3. **Locate**: per mode and position, the relative frequency error, normalised by its
+//!    uncertainty `σ² = σ_meas² + σ_model²` (identification uncertainty, and a stated model
+//!    tolerance for the parameters nobody measured to better than a few percent).
+//! 4. **Explain**: every candidate ([`candidates`]: each effect of the vocabulary the baseline
+//!    lacks, each existing parameter recalibrated alone) is fitted by bounded least squares
+//!    ([`fit`]) and scored by the Bayesian information criterion with known variance,
+//!    `BIC = χ² + k·ln n` (Schwarz 1978), `n` features, `k` fitted parameters.
+//! 5. **Decide** ([`Verdict`]): `none` when the baseline's χ² is within the 99 % quantile of
+//!    χ²(n) (the data's noise explains the gap; false-alarm rate 1 % when σ is right);
+//!    otherwise the best candidate is added if it lowers the BIC by at least 10 ("very strong"
+//!    on Kass & Raftery's 1995 scale) and no runner-up is within 6 ("strong"), else
+//!    `ambiguous`; greedy, one effect at a time, while the remaining χ² is significant;
+//!    `named` only if what was added removes at least 70 % of the excess `χ² − n`, else
+//!    `unexplained`.
+//! 6. **Add** the effect(s) to the model and re-simulate: the gap before and after.
+
+pub mod candidates;
+pub mod features;
+pub mod fit;
+pub mod pairing;
+pub mod report;
+
+use crate::linear::{LinearDrive, LinearError, LinearOptions};
+use crate::model::DriveModel;
+use candidates::{apply, Candidate, NONLINEAR};
+use features::{default_channels, model_modes, ChannelPair, MeasuredModes, ModelMode};
+use nalgebra::DVector;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Why a diagnosis could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DiagnoseError {
+    /// The model could not be evaluated.
+    #[error("baseline model: {0}")]
+    Model(#[from] LinearError),
+    /// No measured modes.
+    #[error("the measured data hold no modes (need at least one mode at one position)")]
+    NoData,
+    /// A measured position is outside the model's travel.
+    #[error("measured position {position_m} m is outside the model's travel [{min_m}, {max_m}] m")]
+    Position {
+        /// Position.
+        position_m: f64,
+        /// Travel start.
+        min_m: f64,
+        /// Travel end.
+        max_m: f64,
+    },
+}
+
+/// Settings of the statistics (defaults stated in the module docs).
+#[derive(Debug, Clone, Serialize)]
+pub struct DiagnoseOptions {
+    /// Relative frequency tolerance of the model for parameters known to a few percent
+    /// (default 0.012: ±3 % uniform scatter of a stiffness and a mass moves a frequency by
+    /// `½·√2·3 %/√3 ≈ 1.2 %`).
+    pub model_tolerance: f64,
+    /// Relative frequency uncertainty of measured modes that do not state one (a published
+    /// modal table; default 0.005).
+    pub default_freq_sigma: f64,
+    /// Quantile of χ²(n) below which the gap is noise (default 0.99).
+    pub significance: f64,
+    /// BIC gain an added effect needs (default 10).
+    pub min_bic_gain: f64,
+    /// BIC distance within which two candidates are equally good (default 6).
+    pub ambiguity_bic: f64,
+    /// Fraction of the excess χ² the named effect(s) must remove (default 0.7).
+    pub explained_fraction: f64,
+    /// Most effects added one after the other (default 3).
+    pub max_effects: usize,
+    /// Grid points per parameter before the Levenberg–Marquardt refinement (default 9).
+    pub grid: usize,
+}
+
+impl Default for DiagnoseOptions {
+    fn default() -> Self {
+        DiagnoseOptions {
+            model_tolerance: 0.012,
+            default_freq_sigma: 0.005,
+            significance: 0.99,
+            min_bic_gain: 10.0,
+            ambiguity_bic: 6.0,
+            explained_fraction: 0.7,
+            max_effects: 3,
+            grid: 9,
+        }
+    }
+}
+
+/// The four verdicts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// An effect (or a recalibrated parameter) explains the gap.
+    Named,
+    /// Two or more candidates explain it about equally.
+    Ambiguous,
+    /// No candidate removes most of the excess.
+    Unexplained,
+    /// The gap is within the noise.
+    None,
+}
+
+/// One candidate's fit.
+#[derive(Debug, Clone, Serialize)]
+pub struct CandidateScore {
+    /// `effect-id` or `parameter:<name>`.
+    pub effect: String,
+    /// BIC (lower is better).
+    pub score: f64,
+    /// χ² after the fit.
+    pub chi2: f64,
+    /// Fraction of the excess χ² (over the step's starting point) removed.
+    pub removed_fraction: f64,
+    /// Fitted values.
+    pub params: BTreeMap<String, f64>,
+    /// Their standard uncertainties.
+    pub sigma: BTreeMap<String, f64>,
+    /// A parameter ended on its bound (the candidate wanted more than allowed).
+    pub at_bound: bool,
+    /// Greedy step (0: first effect).
+    pub step: usize,
+    /// Prediction test: mean χ² per feature on each position left out of the fit (fit on the
+    /// others), for the best two candidates of the first step with ≥ 3 positions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub held_out_chi2_per_feature: Option<f64>,
+    /// How parallel this candidate's change of the residuals is to the winner's (cosine).
+    pub parallel_to_best: f64,
+}
+
+/// Per measured mode: the disagreement before and after.
+#[derive(Debug, Clone, Serialize)]
+pub struct Finding {
+    /// Table position [m].
+    pub position_m: f64,
+    /// Measured mode number.
+    pub mode: usize,
+    /// Measured frequency [Hz].
+    pub measured_hz: f64,
+    /// Paired baseline frequency [Hz] (None: no partner).
+    pub model_hz: Option<f64>,
+    /// Paired updated-model frequency [Hz].
+    pub updated_hz: Option<f64>,
+    /// Relative error before, `f_model/f_meas − 1`.
+    pub rel_error_before: Option<f64>,
+    /// Relative error after.
+    pub rel_error_after: Option<f64>,
+    /// Normalised residual before (σ units).
+    pub sigma_before: f64,
+    /// Normalised residual after.
+    pub sigma_after: f64,
+    /// Measured damping ratio.
+    pub measured_damping: Option<f64>,
+    /// Baseline damping ratio of the partner.
+    pub model_damping: Option<f64>,
+    /// Dominant motion of the baseline partner.
+    pub dominant: Option<String>,
+}
+
+/// The result of a diagnosis; the field names of its JSON form are an interface.
+#[derive(Debug, Clone, Serialize)]
+pub struct Diagnosis {
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The named effect (`<id>`, `parameter:<name>`), the best candidate if ambiguous, or
+    /// `none`.
+    pub effect: String,
+    /// Every effect added, in order (greedy).
+    pub effects: Vec<String>,
+    /// Candidates as good as the best (ambiguous verdict).
+    pub ambiguous_with: Vec<String>,
+    /// Which extra measurement would separate ambiguous candidates.
+    pub separating_measurement: Option<String>,
+    /// What the gap measures.
+    pub gap_metric: String,
+    /// Gap of the baseline.
+    pub gap_before: f64,
+    /// Gap after adding the named effect(s).
+    pub gap_after: f64,
+    /// χ² of the baseline.
+    pub chi2_before: f64,
+    /// χ² after.
+    pub chi2_after: f64,
+    /// The χ²(n) quantile below which the gap is noise.
+    pub chi2_threshold: f64,
+    /// Number of features (measured modes).
+    pub features: usize,
+    /// Every candidate fitted, best first per step.
+    pub candidates: Vec<CandidateScore>,
+    /// Per measured mode.
+    pub findings: Vec<Finding>,
+    /// Where the disagreement sits (sentences).
+    pub located: Vec<String>,
+    /// Why the winner won (sentences).
+    pub evidence: Vec<String>,
+    /// Effects not tested by a linear model.
+    pub not_tested: Vec<String>,
+    /// Path of the updated model file (set by the writer).
+    pub updated_model: Option<String>,
+    /// Statistics settings used.
+    pub options: DiagnoseOptions,
+    /// The updated model.
+    #[serde(skip)]
+    pub updated: DriveModel,
+}
+
+/// Wilson–Hilferty approximation of the `p` quantile of χ²(k) (Wilson & Hilferty 1931;
+/// within 0.5 % for k ≥ 3): `k (1 − 2/(9k) + z_p √(2/(9k)))³`.
+#[must_use]
+pub fn chi2_quantile(p: f64, k: usize) -> f64 {
+    let k = k.max(1) as f64;
+    let z = normal_quantile(p);
+    let a = 2.0 / (9.0 * k);
+    k * (1.0 - a + z * a.sqrt()).powi(3)
+}
+
+/// Standard normal quantile (Acklam's rational approximation, relative error < 1.2e-9).
+fn normal_quantile(p: f64) -> f64 {
+    let a = [
+        -3.969_683_028_665_376e1,
+        2.209_460_984_245_205e2,
+        -2.759_285_104_469_687e2,
+        1.383_577_518_672_69e2,
+        -3.066_479_806_614_716e1,
+        2.506_628_277_459_239,
+    ];
+    let b = [
+        -5.447_609_879_822_406e1,
+        1.615_858_368_580_409e2,
+        -1.556_989_798_598_866e2,
+        6.680_131_188_771_972e1,
+        -1.328_068_155_288_572e1,
+    ];
+    let c = [
+        -7.784_894_002_430_293e-3,
+        -3.223_964_580_411_365e-1,
+        -2.400_758_277_161_838,
+        -2.549_732_539_343_734,
+        4.374_664_141_464_968,
+        2.938_163_982_698_783,
+    ];
+    let d = [
+        7.784_695_709_041_462e-3,
+        3.224_671_290_700_398e-1,
+        2.445_134_137_142_996,
+        3.754_408_661_907_416,
+    ];
+    let p = p.clamp(1e-300, 1.0 - 1e-16);
+    let pl = 0.02425;
+    if p < pl {
+        let q = (-2.0 * p.ln()).sqrt();
+        (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5])
+            / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
+    } else if p <= 1.0 - pl {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q
+            / (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0)
+    } else {
+        -normal_quantile(1.0 - p)
+    }
+}
+
+/// The evaluation context: the data, their uncertainties, and the baseline's pairing.
+struct Problem<'a> {
+    measured: &'a MeasuredModes,
+    positions: Vec<f64>,
+    channels: Vec<ChannelPair>,
+    band: (f64, f64),
+    /// Per position, the measured modes (ascending frequency).
+    per_position: Vec<Vec<&'a features::MeasuredMode>>,
+    /// Per position and measured mode, the baseline partner's shares.
+    references: Vec<Vec<Option<BTreeMap<String, f64>>>>,
+    /// Per position and measured mode, σ (relative).
+    sigma: Vec<Vec<f64>>,
+    lin0: LinearDrive,
+}
+
+/// Evaluated model: pairs and residuals.
+struct Evaluation {
+    modes: Vec<Vec<ModelMode>>,
+    pairs: Vec<Vec<Option<usize>>>,
+    residuals: DVector<f64>,
+}
+
+impl Problem<'_> {
+    fn n(&self) -> usize {
+        self.per_position.iter().map(Vec::len).sum()
+    }
+
+    fn evaluate_with(
+        &self,
+        model: &DriveModel,
+        only: Option<&[usize]>,
+    ) -> Result<Evaluation, DiagnoseError> {
+        let lin = self.lin0.with_model(model)?;
+        let idx: Vec<usize> =
+            only.map_or_else(|| (0..self.positions.len()).collect(), <[usize]>::to_vec);
+        let xs: Vec<f64> = idx.iter().map(|&i| self.positions[i]).collect();
+        let modes = model_modes(&lin, &xs, &self.channels, self.band)?;
+        let mut pairs = Vec::new();
+        let mut r = Vec::new();
+        for (k, &p) in idx.iter().enumerate() {
+            let pr = pairing::pair(&self.per_position[p], &modes[k], &self.references[p]);
+            for (i, m) in self.per_position[p].iter().enumerate() {
+                let rel = pr[i].map_or(pairing::MAX_DISTANCE.ln_1p(), |j| {
+                    (modes[k][j].freq_hz / m.freq_hz).ln()
+                });
+                r.push(rel / self.sigma[p][i]);
+            }
+            pairs.push(pr);
+        }
+        Ok(Evaluation {
+            modes,
+            pairs,
+            residuals: DVector::from_vec(r),
+        })
+    }
+
+    fn evaluate(&self, model: &DriveModel) -> Result<Evaluation, DiagnoseError> {
+        self.evaluate_with(model, None)
+    }
+
+    /// The gap: rms relative frequency error over the measured modes (unpaired ones count
+    /// at the largest pairing distance).
+    fn gap(&self, e: &Evaluation) -> f64 {
+        let mut s = 0.0;
+        let mut n = 0usize;
+        for (p, pr) in e.pairs.iter().enumerate() {
+            for (i, m) in self.per_position[p].iter().enumerate() {
+                let rel = pr[i].map_or(pairing::MAX_DISTANCE, |j| {
+                    e.modes[p][j].freq_hz / m.freq_hz - 1.0
+                });
+                s += rel * rel;
+                n += 1;
+            }
+        }
+        (s / n.max(1) as f64).sqrt()
+    }
+}
+
+struct Fitted {
+    cand: Candidate,
+    values: Vec<f64>,
+    sigma: Vec<f64>,
+    chi2: f64,
+    residuals: DVector<f64>,
+    at_bound: bool,
+}
+
+fn fit_candidate(
+    prob: &Problem<'_>,
+    current: &DriveModel,
+    cand: &Candidate,
+    grid: usize,
+    only: Option<&[usize]>,
+) -> Option<Fitted> {
+    let res = fit::fit(&cand.params, grid, |x| {
+        let m = apply(current, cand, x);
+        prob.evaluate_with(&m, only).ok().map(|e| e.residuals)
+    })?;
+    Some(Fitted {
+        cand: cand.clone(),
+        values: res.values,
+        sigma: res.sigma,
+        chi2: res.chi2,
+        residuals: res.residuals,
+        at_bound: res.at_bound,
+    })
+}
+
+fn cosine(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
+    let d = a.norm() * b.norm();
+    if d > 0.0 {
+        a.dot(b) / d
+    } else {
+        0.0
+    }
+}
+
+/// Diagnose `baseline` against `measured`.
+pub fn diagnose(
+    baseline: &DriveModel,
+    measured: &MeasuredModes,
+    opts: &DiagnoseOptions,
+) -> Result<Diagnosis, DiagnoseError> {
+    if measured.modes.is_empty() {
+        return Err(DiagnoseError::NoData);
+    }
+    let positions = measured.positions();
+    let (lo, hi) = baseline.table.travel;
+    for &x in &positions {
+        if x < lo - 1e-9 || x > hi + 1e-9 {
+            return Err(DiagnoseError::Position {
+                position_m: x,
+                min_m: lo,
+                max_m: hi,
+            });
+        }
+    }
+    let channels = if measured.channels.is_empty() {
+        default_channels()
+    } else {
+        measured.channels.clone()
+    };
+    let band = if measured.band_hz.1 > measured.band_hz.0 {
+        measured.band_hz
+    } else {
+        let f = |g: fn(f64, f64) -> f64, init: f64| {
+            measured.modes.iter().map(|m| m.freq_hz).fold(init, g)
+        };
+        (f(f64::min, f64::INFINITY) * 0.8, f(f64::max, 0.0) * 1.25)
+    };
+    let per_position: Vec<Vec<&features::MeasuredMode>> =
+        positions.iter().map(|&x| measured.at(x)).collect();
+    let sigma: Vec<Vec<f64>> = per_position
+        .iter()
+        .map(|ms| {
+            ms.iter()
+                .map(|m| {
+                    let s = m.freq_rel_sigma.unwrap_or(opts.default_freq_sigma);
+                    (s * s + opts.model_tolerance * opts.model_tolerance).sqrt()
+                })
+                .collect()
+        })
+        .collect();
+    let lin0 = LinearDrive::new(baseline, &LinearOptions::default())?;
+    let mut prob = Problem {
+        measured,
+        positions: positions.clone(),
+        channels,
+        band,
+        references: per_position.iter().map(|v| vec![None; v.len()]).collect(),
+        per_position,
+        sigma,
+        lin0,
+    };
+    // baseline pairing by frequency and channel visibility; then track by shape
+    let e0 = prob.evaluate(baseline)?;
+    prob.references = e0
+        .pairs
+        .iter()
+        .enumerate()
+        .map(|(p, pr)| {
+            pr.iter()
+                .map(|j| j.map(|j| e0.modes[p][j].parts.clone()))
+                .collect()
+        })
+        .collect();
+    let e0 = prob.evaluate(baseline)?;
+    let n = prob.n();
+    let chi2_0 = e0.residuals.norm_squared();
+    let threshold = chi2_quantile(opts.significance, n);
+    let gap_before = prob.gap(&e0);
+    let ln_n = (n.max(2) as f64).ln();
+    let mut scores = Vec::new();
+    let mut added: Vec<Fitted> = Vec::new();
+    let mut current = baseline.clone();
+    let mut chi2_current = chi2_0;
+    let mut r_current = e0.residuals.clone();
+    let mut ambiguous_with = Vec::new();
+    let mut ambiguous_best: Option<(Fitted, Fitted)> = None;
+    let mut evidence = Vec::new();
+    if chi2_0 > threshold {
+        for step in 0..opts.max_effects {
+            let used: Vec<String> = added.iter().map(|f| f.cand.id.clone()).collect();
+            let cands: Vec<Candidate> = candidates::candidates(&current)
+                .into_iter()
+                .filter(|c| !used.contains(&c.id))
+                .collect();
+            let mut fitted: Vec<Fitted> = cands
+                .par_iter()
+                .filter_map(|c| fit_candidate(&prob, &current, c, opts.grid, None))
+                .collect();
+            if fitted.is_empty() {
+                break;
+            }
+            let bic = |f: &Fitted| f.chi2 + f.cand.params.len() as f64 * ln_n;
+            fitted.sort_by(|a, b| bic(a).total_cmp(&bic(b)).then(a.cand.id.cmp(&b.cand.id)));
+            let best_dr = &fitted[0].residuals - &r_current;
+            let excess = (chi2_current - n as f64).max(1e-12);
+            // prediction on held-out positions for the two best of the first step
+            let mut held: BTreeMap<String, f64> = BTreeMap::new();
+            if step == 0 && prob.positions.len() >= 3 {
+                for f in fitted.iter().take(2) {
+                    let mut tot = 0.0;
+                    let mut cnt = 0usize;
+                    for leave in 0..prob.positions.len() {
+                        let keep: Vec<usize> =
+                            (0..prob.positions.len()).filter(|&i| i != leave).collect();
+                        if let Some(ff) =
+                            fit_candidate(&prob, &current, &f.cand, opts.grid, Some(&keep))
+                        {
+                            let m = apply(&current, &f.cand, &ff.values);
+                            if let Ok(e) = prob.evaluate_with(&m, Some(&[leave])) {
+                                tot += e.residuals.norm_squared();
+                                cnt += e.residuals.len();
+                            }
+                        }
+                    }
+                    if cnt > 0 {
+                        held.insert(f.cand.id.clone(), tot / cnt as f64);
+                    }
+                }
+            }
+            for f in &fitted {
+                let dr = &f.residuals - &r_current;
+                scores.push(CandidateScore {
+                    effect: f.cand.id.clone(),
+                    score: bic(f),
+                    chi2: f.chi2,
+                    removed_fraction: (chi2_current - f.chi2) / excess,
+                    params: f
+                        .cand
+                        .params
+                        .iter()
+                        .zip(&f.values)
+                        .map(|(p, v)| (p.name.clone(), *v))
+                        .collect(),
+                    sigma: f
+                        .cand
+                        .params
+                        .iter()
+                        .zip(&f.sigma)
+                        .map(|(p, v)| (p.name.clone(), *v))
+                        .collect(),
+                    at_bound: f.at_bound,
+                    step,
+                    held_out_chi2_per_feature: held.get(&f.cand.id).copied(),
+                    parallel_to_best: cosine(&dr, &best_dr),
+                });
+            }
+            let b0 = bic(&fitted[0]);
+            let gain = chi2_current - b0;
+            if gain < opts.min_bic_gain {
+                evidence.push(format!(
+                    "step {step}: the best candidate `{}` lowers the BIC by only {gain:.1} (< {}): not added",
+                    fitted[0].cand.id, opts.min_bic_gain
+                ));
+                break;
+            }
+            let rivals: Vec<&Fitted> = fitted[1..]
+                .iter()
+                .filter(|f| bic(f) - b0 < opts.ambiguity_bic)
+                .collect();
+            if !rivals.is_empty() {
+                ambiguous_with = std::iter::once(fitted[0].cand.id.clone())
+                    .chain(rivals.iter().map(|f| f.cand.id.clone()))
+                    .collect();
+                evidence.push(format!(
+                    "step {step}: `{}` (BIC {:.1}) and {} explain the data about equally (within {} of the BIC)",
+                    fitted[0].cand.id,
+                    b0,
+                    rivals.iter().map(|f| format!("`{}` ({:.1})", f.cand.id, bic(f))).collect::<Vec<_>>().join(", "),
+                    opts.ambiguity_bic
+                ));
+                let mut it = fitted.into_iter();
+                let first = it.next().expect("non-empty");
+                let second = it.next().expect("a rival exists");
+                ambiguous_best = Some((first, second));
+                break;
+            }
+            let best = fitted.into_iter().next().expect("non-empty");
+            let runner = scores
+                .iter()
+                .filter(|s| s.step == step && s.effect != best.cand.id)
+                .min_by(|a, b| a.score.total_cmp(&b.score));
+            evidence.push(format!(
+                "step {step}: `{}` fitted {} lowers χ² from {:.1} to {:.1} (BIC gain {gain:.1}){}",
+                best.cand.id,
+                best.cand
+                    .params
+                    .iter()
+                    .zip(best.values.iter().zip(&best.sigma))
+                    .map(|(p, (v, s))| format!("{} = {v:.4} ± {s:.2}", p.name))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                chi2_current,
+                best.chi2,
+                runner.map_or(String::new(), |r| format!(
+                    "; runner-up `{}` reaches χ² {:.1} (BIC {:.1} higher)",
+                    r.effect,
+                    r.chi2,
+                    r.score - b0
+                ))
+            ));
+            current = apply(&current, &best.cand, &best.values);
+            chi2_current = best.chi2;
+            r_current = best.residuals.clone();
+            added.push(best);
+            if chi2_current <= threshold {
+                break;
+            }
+        }
+    }
+    let e1 = prob.evaluate(&current)?;
+    let chi2_after = e1.residuals.norm_squared();
+    let removed = (chi2_0 - chi2_after) / (chi2_0 - n as f64).max(1e-12);
+    let (verdict, effect) = if chi2_0 <= threshold {
+        (Verdict::None, "none".to_string())
+    } else if !ambiguous_with.is_empty() && added.is_empty() {
+        (Verdict::Ambiguous, ambiguous_with[0].clone())
+    } else if !added.is_empty() && removed >= opts.explained_fraction {
+        (Verdict::Named, added[0].cand.id.clone())
+    } else {
+        (Verdict::Unexplained, "none".to_string())
+    };
+    if verdict == Verdict::Unexplained && !added.is_empty() {
+        evidence.push(format!(
+            "what was added removes only {:.0} % of the excess χ² (needs {:.0} %): a partial fit is not a finding",
+            removed * 100.0,
+            opts.explained_fraction * 100.0
+        ));
+    }
+    let separating_measurement = ambiguous_best
+        .as_ref()
+        .and_then(|(a, b)| separating(&prob, &current, a, b, opts).ok());
+    let findings = findings(&prob, &e0, &e1);
+    let located = locate(&prob, &findings);
+    let updated = if verdict == Verdict::Named {
+        current
+    } else {
+        baseline.clone()
+    };
+    let gap_after = if verdict == Verdict::Named {
+        prob.gap(&e1)
+    } else {
+        gap_before
+    };
+    Ok(Diagnosis {
+        verdict,
+        effect,
+        effects: if verdict == Verdict::Named { added.iter().map(|f| f.cand.id.clone()).collect() } else { vec![] },
+        ambiguous_with,
+        separating_measurement,
+        gap_metric: "rms relative frequency error over the measured modes (model/measured − 1; a mode without a partner counts as 25 %)".into(),
+        gap_before,
+        gap_after,
+        chi2_before: chi2_0,
+        chi2_after: if verdict == Verdict::Named { chi2_after } else { chi2_0 },
+        chi2_threshold: threshold,
+        features: n,
+        candidates: scores,
+        findings,
+        located,
+        evidence,
+        not_tested: NONLINEAR
+            .iter()
+            .filter(|e| !baseline.has(**e))
+            .map(|e| format!("{e}: level-dependent, not visible to a linear model; compare data at two or more excitation levels and check in the time domain (`feeddrive::sim`)"))
+            .collect(),
+        updated_model: None,
+        options: opts.clone(),
+        updated,
+    })
+}
+
+fn findings(prob: &Problem<'_>, e0: &Evaluation, e1: &Evaluation) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let mut k = 0usize;
+    for (p, ms) in prob.per_position.iter().enumerate() {
+        for (i, m) in ms.iter().enumerate() {
+            let b = e0.pairs[p][i].map(|j| &e0.modes[p][j]);
+            let a = e1.pairs[p][i].map(|j| &e1.modes[p][j]);
+            out.push(Finding {
+                position_m: prob.positions[p],
+                mode: m.mode,
+                measured_hz: m.freq_hz,
+                model_hz: b.map(|x| x.freq_hz),
+                updated_hz: a.map(|x| x.freq_hz),
+                rel_error_before: b.map(|x| x.freq_hz / m.freq_hz - 1.0),
+                rel_error_after: a.map(|x| x.freq_hz / m.freq_hz - 1.0),
+                sigma_before: e0.residuals[k],
+                sigma_after: e1.residuals[k],
+                measured_damping: m.damping_ratio,
+                model_damping: b.map(|x| x.damping_ratio),
+                dominant: b.map(|x| x.dominant.clone()),
+            });
+            k += 1;
+        }
+    }
+    let _ = prob.measured;
+    out
+}
+
+/// Sentences on where the disagreement sits: the largest normalised errors, per mode across
+/// positions, and the trend with position.
+fn locate(prob: &Problem<'_>, f: &[Finding]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut by_mode: BTreeMap<usize, Vec<&Finding>> = BTreeMap::new();
+    for x in f {
+        by_mode.entry(x.mode).or_default().push(x);
+    }
+    for (mode, v) in by_mode {
+        let errs: Vec<String> = v
+            .iter()
+            .map(|x| match x.rel_error_before {
+                Some(e) => format!(
+                    "{:.0} mm: {:+.2} % ({:+.1}σ)",
+                    x.position_m * 1e3,
+                    e * 100.0,
+                    x.sigma_before
+                ),
+                None => format!("{:.0} mm: no partner", x.position_m * 1e3),
+            })
+            .collect();
+        let sig = v.iter().filter(|x| x.sigma_before.abs() > 2.0).count();
+        let trend = if v.len() >= 2 {
+            let (a, b) = (v[0].rel_error_before, v[v.len() - 1].rel_error_before);
+            match (a, b) {
+                (Some(a), Some(b)) if (b - a).abs() > 0.005 => format!(
+                    "; the error {} with table position",
+                    if b.abs() > a.abs() {
+                        "grows"
+                    } else {
+                        "shrinks"
+                    }
+                ),
+                _ => "; about the same at every position".into(),
+            }
+        } else {
+            String::new()
+        };
+        out.push(format!(
+            "mode {mode} ({}): {}{}{}",
+            v[0].dominant.as_deref().unwrap_or("unpaired"),
+            errs.join(", "),
+            trend,
+            if sig > 0 {
+                format!(" — significant (> 2σ) at {sig} of {} positions", v.len())
+            } else {
+                String::new()
+            }
+        ));
+    }
+    let _ = prob;
+    out
+}
+
+/// Which extra measurement separates two candidates: the position over the travel and the
+/// mode (on the default channels) where their fitted models differ most, in units of the
+/// model tolerance.
+fn separating(
+    prob: &Problem<'_>,
+    current: &DriveModel,
+    a: &Fitted,
+    b: &Fitted,
+    opts: &DiagnoseOptions,
+) -> Result<String, DiagnoseError> {
+    let ma = apply(current, &a.cand, &a.values);
+    let mb = apply(current, &b.cand, &b.values);
+    let (lo, hi) = current.table.travel;
+    let xs: Vec<f64> = (0..7)
+        .map(|i| lo + (hi - lo) * f64::from(i) / 6.0)
+        .collect();
+    let mut ch = default_channels();
+    for c in &prob.channels {
+        if !ch.contains(c) {
+            ch.push(c.clone());
+        }
+    }
+    let la = prob.lin0.with_model(&ma)?;
+    let lb = prob.lin0.with_model(&mb)?;
+    let fa = model_modes(&la, &xs, &ch, prob.band)?;
+    let fb = model_modes(&lb, &xs, &ch, prob.band)?;
+    let mut best = (0.0f64, 0usize, 0usize, 0usize);
+    for (p, (va, vb)) in fa.iter().zip(&fb).enumerate() {
+        for (i, m) in va.iter().enumerate().filter(|(_, m)| m.visible(0.05)) {
+            // partner in b by shape
+            let j = vb
+                .iter()
+                .enumerate()
+                .filter(|(_, n)| n.visible(0.05))
+                .min_by(|x, y| {
+                    let c = |n: &ModelMode| {
+                        (n.freq_hz / m.freq_hz).ln().abs()
+                            + 0.2 * (1.0 - shares_cos(&m.parts, &n.parts))
+                    };
+                    c(x.1).total_cmp(&c(y.1))
+                })
+                .map(|(j, _)| j);
+            if let Some(j) = j {
+                let d = (vb[j].freq_hz / m.freq_hz).ln().abs() / opts.model_tolerance;
+                if d > best.0 {
+                    best = (d, p, i, j);
+                }
+            }
+        }
+    }
+    let (d, p, i, j) = best;
+    let mut s = format!(
+        "a mode test at x_t = {:.0} mm: the {} mode near {:.1} Hz is {:.1} Hz under `{}` and {:.1} Hz under `{}` ({d:.1}× the model tolerance)",
+        xs[p] * 1e3,
+        fa[p][i].dominant,
+        fa[p][i].freq_hz,
+        fa[p][i].freq_hz,
+        a.cand.id,
+        fb[p][j].freq_hz,
+        b.cand.id
+    );
+    if [&a.cand.id, &b.cand.id]
+        .iter()
+        .any(|c| c.contains("payload") || c.contains("mass") || c.contains("inertia"))
+    {
+        s += "; an added-mass test (a known mass fixed to the table) separates a mass from a stiffness directly";
+    }
+    Ok(s)
+}
+
+fn shares_cos(a: &BTreeMap<String, f64>, b: &BTreeMap<String, f64>) -> f64 {
+    let mut ab = 0.0;
+    let mut aa = 0.0;
+    let mut bb = 0.0;
+    for (k, x) in a {
+        let y = b.get(k).copied().unwrap_or(0.0);
+        ab += (x * y).max(0.0).sqrt();
+        aa += x;
+        bb += y;
+    }
+    if aa > 0.0 && bb > 0.0 {
+        ab / (aa * bb).sqrt()
+    } else {
+        0.0
+    }
+}

@@ -1,0 +1,203 @@
+//! Writing a diagnosis: `diagnosis.json` (the interface), `report.md` (for people), plots of
+//! measured vs baseline vs updated frequencies per position, and the updated model.
+
+use super::{Diagnosis, Verdict};
+use crate::report::{write_atomic, xy_svg, ReportError, XySeries};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Write `diagnosis.json`, `report.md`, `frequencies.svg` and `updated_model.json` into
+/// `dir` (created if missing), each atomically. Sets `d.updated_model`.
+pub fn write(d: &mut Diagnosis, dir: &Path) -> Result<(), ReportError> {
+    std::fs::create_dir_all(dir).map_err(|source| ReportError::Write {
+        file: dir.to_path_buf(),
+        source,
+    })?;
+    let model_path = dir.join("updated_model.json");
+    let model_json = serde_json::to_string_pretty(&d.updated).map_err(|e| ReportError::Plot {
+        file: model_path.clone(),
+        message: e.to_string(),
+    })?;
+    write_atomic(&model_path, model_json.as_bytes())?;
+    d.updated_model = Some(model_path.display().to_string());
+    let json_path = dir.join("diagnosis.json");
+    let json = serde_json::to_string_pretty(d).map_err(|e| ReportError::Plot {
+        file: json_path.clone(),
+        message: e.to_string(),
+    })?;
+    write_atomic(&json_path, json.as_bytes())?;
+    plot(d, &dir.join("frequencies.svg"))?;
+    write_atomic(&dir.join("report.md"), markdown(d).as_bytes())
+}
+
+/// Measured (markers), baseline (dashed) and updated (solid) frequency of every measured mode
+/// vs table position.
+fn plot(d: &Diagnosis, path: &Path) -> Result<(), ReportError> {
+    let mut by_mode: BTreeMap<usize, Vec<&super::Finding>> = BTreeMap::new();
+    for f in &d.findings {
+        by_mode.entry(f.mode).or_default().push(f);
+    }
+    let mut series = Vec::new();
+    for (mode, v) in &by_mode {
+        let pts = |g: &dyn Fn(&super::Finding) -> Option<f64>| -> Vec<(f64, f64)> {
+            v.iter()
+                .filter_map(|f| g(f).map(|y| (f.position_m * 1e3, y)))
+                .collect()
+        };
+        series.push(XySeries {
+            label: format!("mode {mode} measured"),
+            points: pts(&|f| Some(f.measured_hz)),
+            dashed: false,
+            markers: true,
+        });
+        series.push(XySeries {
+            label: format!("mode {mode} baseline"),
+            points: pts(&|f| f.model_hz),
+            dashed: true,
+            markers: false,
+        });
+        if d.verdict == Verdict::Named {
+            series.push(XySeries {
+                label: format!("mode {mode} updated"),
+                points: pts(&|f| f.updated_hz),
+                dashed: false,
+                markers: false,
+            });
+        }
+    }
+    xy_svg(
+        path,
+        &format!("measured vs baseline vs updated ({})", d.effect),
+        "table position [mm]",
+        "frequency [Hz]",
+        &series,
+    )
+}
+
+fn opt(x: Option<f64>, scale: f64, digits: usize) -> String {
+    x.map_or("—".into(), |v| format!("{:.*}", digits, v * scale))
+}
+
+/// The human-readable report.
+#[must_use]
+pub fn markdown(d: &Diagnosis) -> String {
+    let mut s = String::new();
+    let verdict = match d.verdict {
+        Verdict::Named => "named",
+        Verdict::Ambiguous => "ambiguous",
+        Verdict::Unexplained => "unexplained",
+        Verdict::None => "none",
+    };
+    let _ = writeln!(s, "# Diagnosis\n");
+    let _ = writeln!(s, "**Verdict: {verdict}** — effect: `{}`\n", d.effect);
+    if !d.effects.is_empty() {
+        let _ = writeln!(
+            s,
+            "Added, in order: {}\n",
+            d.effects
+                .iter()
+                .map(|e| format!("`{e}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    if !d.ambiguous_with.is_empty() {
+        let _ = writeln!(
+            s,
+            "Equally good: {}\n",
+            d.ambiguous_with
+                .iter()
+                .map(|e| format!("`{e}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    if let Some(m) = &d.separating_measurement {
+        let _ = writeln!(s, "To separate them: {m}.\n");
+    }
+    let _ = writeln!(
+        s,
+        "Gap ({}): **{:.2} % before, {:.2} % after**. χ² {:.1} before, {:.1} after, over {} measured modes; noise level (99 % quantile of χ²({})) {:.1}.\n",
+        d.gap_metric,
+        d.gap_before * 100.0,
+        d.gap_after * 100.0,
+        d.chi2_before,
+        d.chi2_after,
+        d.features,
+        d.features,
+        d.chi2_threshold
+    );
+    let _ = writeln!(s, "![frequencies](frequencies.svg)\n");
+    let _ = writeln!(s, "## Where model and measurement disagree\n");
+    for l in &d.located {
+        let _ = writeln!(s, "* {l}");
+    }
+    let _ = writeln!(s, "\n| position [mm] | mode | measured [Hz] | baseline [Hz] | error | σ | updated [Hz] | error after | measured ζ | model ζ | motion |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+    for f in &d.findings {
+        let _ = writeln!(
+            s,
+            "| {:.0} | {} | {:.2} | {} | {} % | {:+.1} | {} | {} % | {} | {} | {} |",
+            f.position_m * 1e3,
+            f.mode,
+            f.measured_hz,
+            opt(f.model_hz, 1.0, 2),
+            opt(f.rel_error_before, 100.0, 2),
+            f.sigma_before,
+            opt(f.updated_hz, 1.0, 2),
+            opt(f.rel_error_after, 100.0, 2),
+            opt(f.measured_damping, 100.0, 2),
+            opt(f.model_damping, 100.0, 2),
+            f.dominant.as_deref().unwrap_or("—")
+        );
+    }
+    let _ = writeln!(s, "\n## Why\n");
+    for l in &d.evidence {
+        let _ = writeln!(s, "* {l}");
+    }
+    let _ = writeln!(
+        s,
+        "\n## Every candidate (BIC = χ² + k ln n; lower is better)\n"
+    );
+    let _ = writeln!(s, "| step | candidate | BIC | χ² | excess removed | fitted | ± | held-out χ²/feature | parallel to best |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for c in &d.candidates {
+        let p = c
+            .params
+            .iter()
+            .map(|(k, v)| format!("{k} = {v:.4}"))
+            .collect::<Vec<_>>()
+            .join("; ");
+        let u = c
+            .sigma
+            .values()
+            .map(|v| format!("{v:.3}"))
+            .collect::<Vec<_>>()
+            .join("; ");
+        let _ = writeln!(
+            s,
+            "| {} | `{}` | {:.1} | {:.1} | {:.0} % | {}{} | {} | {} | {:.2} |",
+            c.step,
+            c.effect,
+            c.score,
+            c.chi2,
+            c.removed_fraction * 100.0,
+            p,
+            if c.at_bound { " (at bound)" } else { "" },
+            u,
+            opt(c.held_out_chi2_per_feature, 1.0, 2),
+            c.parallel_to_best
+        );
+    }
+    if !d.not_tested.is_empty() {
+        let _ = writeln!(s, "\n## Not tested by this linear diagnosis\n");
+        for l in &d.not_tested {
+            let _ = writeln!(s, "* {l}");
+        }
+    }
+    if let Some(p) = &d.updated_model {
+        let _ = writeln!(s, "\nUpdated model: `{p}`");
+    }
+    s
+}
