@@ -226,6 +226,27 @@
       <carriage link="carriage_3"/>
       <carriage link="carriage_4"/>
     </guideway>
+    <!-- Servo (not in Table 1; all values assumed for a drive of this size and stated with
+         their tuning rule). Only the time-domain path uses it (examples/feed_move.rs); the
+         linear analysis (modes, FRFs) stays the open-loop mechanics.
+         Reflected inertia at the motor: J = J_motor + J_screw + m p^2 = 1.815e-4 + 7.4e-5 +
+         20 kg * (0.02 m / 2 pi)^2 = 4.58e-4 kg m^2.
+         velocity_gain_nms_per_rad = 0.17: velocity-loop crossover K_p / J = 371 rad/s = 59 Hz,
+           well below the first axial-torsional mode (271-308 Hz over the travel) and the
+           torsional mode (about 1 kHz), a common rule being at most 1/4 to 1/3 of it.
+         velocity_integral_time_s = 0.01: PI corner 1/T_n = 100 rad/s, about 1/4 of the
+           crossover (symmetric-optimum rule T_n = 4/omega_c), 15 deg of phase lag there.
+         position_gain_per_s = 50: Kv = 50 1/s (3 (m/min)/mm), inside the usual 30-60 1/s and
+           below 1/4 of the velocity crossover, so the position loop is not oscillatory.
+         current_bandwidth_hz = 1000: typical of a current loop at a 16 kHz PWM.
+         torque_limit_nm = 7: peak torque of a servo motor with this rotor inertia (about
+           1 kW class, rated 2.4 N m); 7 / 4.58e-4 * p = 49 m/s^2 of table acceleration.
+         sample_time_s = 125e-6: an 8 kHz speed/position loop.
+         velocity_feedforward = 0: off (set 1 to remove the following error v/Kv).
+         position_feedback = motor-encoder: semi-closed loop, the usual ball-screw set-up. -->
+    <servo position_gain_per_s="50" velocity_gain_nms_per_rad="0.17"
+           velocity_integral_time_s="0.01" current_bandwidth_hz="1000" torque_limit_nm="7"
+           sample_time_s="125e-6" velocity_feedforward="0" position_feedback="motor-encoder"/>
     <!-- Elements for effects that are off in this file (values used when switched on). -->
     <thrust_torque coefficient_m="0.0"/>
     <effects enabled="screw-flexibility nut-lateral-stiffness bearing-compliance coupling-compliance guideway-compliance"/>

@@ -9,9 +9,11 @@
 
 mod effects;
 pub mod samples;
+mod servo;
 mod validate;
 
 pub use effects::{Effect, EffectSet, UnknownEffect};
+pub use servo::{PositionFeedback, ServoSpec};
 pub use validate::ModelError;
 pub(crate) use validate::Range;
 
@@ -338,6 +340,9 @@ pub struct DriveModel {
     pub friction: Option<FrictionSpec>,
     /// Backlash (used when `backlash` is on).
     pub backlash: Option<BacklashSpec>,
+    /// The servo (position/velocity/current loops) of the time-domain path, if the file has
+    /// one; the linear analysis ignores it (open loop).
+    pub servo: Option<ServoSpec>,
     /// Effects switched on.
     pub effects: EffectSet,
 }

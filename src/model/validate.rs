@@ -1,6 +1,6 @@
 //! Validation of a [`DriveModel`]: every value finite and in range, names each bad field.
 
-use super::{DriveModel, Effect, MassProperties};
+use super::{DriveModel, Effect, MassProperties, ServoSpec};
 
 /// A model value that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -61,6 +61,8 @@ pub(crate) enum Range {
     Open(f64, f64),
     /// in the half-open interval (lo, hi].
     OpenClosed(f64, f64),
+    /// in the closed interval [lo, hi].
+    Closed(f64, f64),
 }
 
 impl Range {
@@ -72,6 +74,7 @@ impl Range {
             Range::Finite => "a finite number".into(),
             Range::Open(lo, hi) => format!("a finite number in ({lo}, {hi})"),
             Range::OpenClosed(lo, hi) => format!("a finite number in ({lo}, {hi}]"),
+            Range::Closed(lo, hi) => format!("a finite number in [{lo}, {hi}]"),
         }
     }
     pub(crate) fn holds(self, v: f64) -> bool {
@@ -82,6 +85,7 @@ impl Range {
                 Range::Finite => true,
                 Range::Open(lo, hi) => v > lo && v < hi,
                 Range::OpenClosed(lo, hi) => v > lo && v <= hi,
+                Range::Closed(lo, hi) => v >= lo && v <= hi,
             }
     }
 }
@@ -349,6 +353,9 @@ impl DriveModel {
                     .to_string(),
             );
         }
+        if let Some(sv) = &self.servo {
+            sv.validate()?;
+        }
         let (lo, hi) = self.table.travel;
         if lo >= hi {
             return bad(
@@ -406,6 +413,49 @@ impl DriveModel {
                     tan_helix.atan().to_degrees()
                 ),
             );
+        }
+        Ok(())
+    }
+}
+
+impl ServoSpec {
+    /// Check every value (field paths `servo.…`); the first bad one is returned.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        use Range::*;
+        let mut c = Checker { first: None };
+        c.num("servo.position_gain", self.position_gain, Positive);
+        c.num("servo.velocity_gain", self.velocity_gain, Positive);
+        if let Some(tn) = self.velocity_integral_time {
+            c.num("servo.velocity_integral_time", tn, Positive);
+        }
+        c.num(
+            "servo.current_bandwidth_hz",
+            self.current_bandwidth_hz,
+            Positive,
+        );
+        c.num("servo.torque_limit", self.torque_limit, Positive);
+        c.num("servo.sample_time", self.sample_time, Positive);
+        c.num(
+            "servo.velocity_feedforward",
+            self.velocity_feedforward,
+            Closed(0.0, 1.0),
+        );
+        if let Some(e) = c.first {
+            return Err(e);
+        }
+        // sampled P position loop with an ideal inner loop: e_{k+1} = (1 − K_v·T_s)·e_k, stable
+        // only for K_v·T_s < 2 (the discrete integrator of any sampled-data text, e.g.
+        // Franklin, Powell & Workman, "Digital Control of Dynamic Systems", 3rd ed., ch. 4)
+        let kt = self.position_gain * self.sample_time;
+        if kt >= 2.0 {
+            return Err(ModelError::Inconsistent {
+                fields: vec!["servo.position_gain".into(), "servo.sample_time".into()],
+                problem: format!(
+                    "servo position gain {} 1/s × sample time {} s = {kt}: the sampled \
+                     position loop is unstable unless K_v·T_s < 2 (expected K_v·T_s well below 1)",
+                    self.position_gain, self.sample_time
+                ),
+            });
         }
         Ok(())
     }
@@ -570,6 +620,47 @@ mod tests {
             m.effects.enable(effect);
             m.validate().unwrap();
         }
+    }
+
+    #[test]
+    fn servo_values_name_their_fields() {
+        let ok = samples::default_drive();
+        let base = ok.servo.clone().expect("the default drive has a servo");
+        let with = |edit: &dyn Fn(&mut crate::model::ServoSpec)| {
+            invalid(|m| {
+                let mut s = base.clone();
+                edit(&mut s);
+                m.servo = Some(s);
+            })
+        };
+        let e = with(&|s| s.position_gain = 0.0);
+        assert_eq!(e.fields(), ["servo.position_gain"]);
+        assert_eq!(
+            e.to_string(),
+            "model field `servo.position_gain` = 0: expected a finite number > 0"
+        );
+        let e = with(&|s| s.velocity_gain = f64::NAN);
+        assert_eq!(e.fields(), ["servo.velocity_gain"]);
+        let e = with(&|s| s.velocity_integral_time = Some(-0.01));
+        assert_eq!(e.fields(), ["servo.velocity_integral_time"]);
+        let e = with(&|s| s.current_bandwidth_hz = f64::INFINITY);
+        assert_eq!(e.fields(), ["servo.current_bandwidth_hz"]);
+        let e = with(&|s| s.torque_limit = -7.0);
+        assert_eq!(e.fields(), ["servo.torque_limit"]);
+        let e = with(&|s| s.sample_time = 0.0);
+        assert_eq!(e.fields(), ["servo.sample_time"]);
+        let e = with(&|s| s.velocity_feedforward = 1.5);
+        assert_eq!(e.fields(), ["servo.velocity_feedforward"]);
+        assert!(e.to_string().contains("in [0, 1]"), "{e}");
+        let e = with(&|s| s.sample_time = 0.05);
+        assert_eq!(e.fields(), ["servo.position_gain", "servo.sample_time"]);
+        assert!(e.to_string().contains("K_v·T_s < 2"), "{e}");
+        // a proportional velocity loop and full feed-forward are fine
+        let mut m = ok.clone();
+        let s = m.servo.as_mut().unwrap();
+        s.velocity_integral_time = None;
+        s.velocity_feedforward = 1.0;
+        m.validate().unwrap();
     }
 
     #[test]

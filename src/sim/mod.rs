@@ -40,8 +40,12 @@
 
 mod drive;
 mod newmark;
+mod profile;
+mod servo;
 mod world;
 
 pub use drive::{EnergyReport, FeedDrive, SimError, SimOptions};
 pub use newmark::Newmark;
+pub use profile::{MotionPoint, MoveProfile, ProfileError};
+pub use servo::{Feedback, Servo, ServoError};
 pub use world::RapierWorld;

@@ -305,6 +305,7 @@ pub(crate) fn model(
         payload: ext.payload,
         friction: ext.friction,
         backlash: ext.backlash,
+        servo: ext.servo,
         effects: ext.effects,
     })
 }

@@ -30,6 +30,9 @@
 //!              guideway_bristle_damping_ns_per_m bearing_bristle_damping_nms_per_rad]/>
 //!                                                          (optional: coulomb-friction)
 //!   <backlash width_m/>                                    (optional: backlash)
+//!   <servo position_gain_per_s velocity_gain_nms_per_rad velocity_integral_time_s
+//!          current_bandwidth_hz torque_limit_nm sample_time_s velocity_feedforward
+//!          position_feedback/>                             (optional: the servo)
 //!   <effects enabled="id id …"/>
 //! </feed_drive>
 //! ```
@@ -38,14 +41,19 @@
 //! `reference_preload_n` = `preload_n + residual_preload_n` (then it must be > 0); viscous and
 //! bristle damping 0; `guideway_presliding_m` 1e-6 and `bearing_presliding_rad` 1e-4
 //! ([`FrictionSpec::DEFAULT_GUIDEWAY_PRESLIDING`], [`FrictionSpec::DEFAULT_BEARING_PRESLIDING`]).
+//!
+//! `<servo>` ([`ServoSpec`]) has no defaults: `velocity_integral_time_s` is a time > 0 or
+//! `none` (a proportional velocity loop), `velocity_feedforward` is in [0, 1], and
+//! `position_feedback` is `motor-encoder` (semi-closed loop) or `linear-scale` (closed loop).
+//! The servo is for the time domain only; the linear analysis is open-loop.
 
 use super::error::{Location, UrdfError};
 use super::schema;
 use super::xml::El;
 use crate::model::{
     BacklashSpec, BallSetSpec, CouplingSpec, Effect, EffectSet, FrictionSpec, MassProperties,
-    PayloadSpec, PreloadSpec, RadialBearingSpec, Range, ScrewSpec, ThrustBearingSpec,
-    ThrustTorqueSpec,
+    PayloadSpec, PositionFeedback, PreloadSpec, RadialBearingSpec, Range, ScrewSpec, ServoSpec,
+    ThrustBearingSpec, ThrustTorqueSpec,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -82,6 +90,7 @@ pub(crate) struct Extension {
     pub payload: Option<PayloadSpec>,
     pub friction: Option<FrictionSpec>,
     pub backlash: Option<BacklashSpec>,
+    pub servo: Option<ServoSpec>,
     pub effects: EffectSet,
 }
 
@@ -333,6 +342,7 @@ pub(crate) fn parse(fd: &El) -> Result<Extension, UrdfError> {
             })
         })
         .transpose()?;
+    let servo = fd.opt_child("servo")?.map(|p| servo(&p)).transpose()?;
     let e = required(fd, "effects")?;
     let mut effects = EffectSet::default();
     for id in e
@@ -390,6 +400,37 @@ pub(crate) fn parse(fd: &El) -> Result<Extension, UrdfError> {
         payload,
         friction,
         backlash,
+        servo,
         effects,
+    })
+}
+
+fn servo(p: &El) -> Result<ServoSpec, UrdfError> {
+    use Range::*;
+    const TN: &str = "velocity_integral_time_s";
+    let tn_expected = format!("{} or `none` (a proportional velocity loop)", Positive.expected());
+    let raw = p.str(TN, tn_expected.clone())?;
+    let velocity_integral_time = if raw.trim() == "none" {
+        None
+    } else {
+        match raw.trim().parse::<f64>() {
+            Ok(v) if Positive.holds(v) => Some(v),
+            _ => return Err(p.bad(TN, raw, tn_expected)),
+        }
+    };
+    const FB: &str = "position_feedback";
+    let fb_expected = "`motor-encoder` (semi-closed loop) or `linear-scale` (closed loop)";
+    let raw = p.str(FB, fb_expected)?;
+    let position_feedback =
+        PositionFeedback::from_id(raw).ok_or_else(|| p.bad(FB, raw, fb_expected))?;
+    Ok(ServoSpec {
+        position_gain: p.f64("position_gain_per_s", Positive)?,
+        velocity_gain: p.f64("velocity_gain_nms_per_rad", Positive)?,
+        velocity_integral_time,
+        current_bandwidth_hz: p.f64("current_bandwidth_hz", Positive)?,
+        torque_limit: p.f64("torque_limit_nm", Positive)?,
+        sample_time: p.f64("sample_time_s", Positive)?,
+        velocity_feedforward: p.f64("velocity_feedforward", Closed(0.0, 1.0))?,
+        position_feedback,
     })
 }

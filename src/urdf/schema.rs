@@ -6,7 +6,7 @@ use super::error::UrdfError;
 use super::xml::El;
 
 /// Every element of the extension with its attributes (the schema above).
-pub(crate) const SCHEMA: [(&str, &[&str]); 14] = [
+pub(crate) const SCHEMA: [(&str, &[&str]); 15] = [
     (
         "screw",
         &[
@@ -91,6 +91,19 @@ pub(crate) const SCHEMA: [(&str, &[&str]); 14] = [
         ],
     ),
     ("backlash", &["width_m"]),
+    (
+        "servo",
+        &[
+            "position_gain_per_s",
+            "velocity_gain_nms_per_rad",
+            "velocity_integral_time_s",
+            "current_bandwidth_hz",
+            "torque_limit_nm",
+            "sample_time_s",
+            "velocity_feedforward",
+            "position_feedback",
+        ],
+    ),
     ("effects", &["enabled"]),
 ];
 pub(crate) const BALL_SET: &[&str] = &[
