@@ -16,11 +16,13 @@
 
 mod assembly;
 mod channels;
+mod elastic_lag;
 mod frf;
 mod modes;
 mod sweep;
 
 pub use assembly::{LinearDrive, LinearError, LinearOptions, LinearSystem, ScrewBasisKind};
 pub use channels::{Channel, ChannelError, Quantity};
+pub use elastic_lag::ElasticLag;
 pub use modes::{ModalAnalysis, Mode, DIRECTIONS};
 pub use sweep::frequency_lines;

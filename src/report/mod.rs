@@ -4,12 +4,14 @@
 
 mod plots;
 mod tables;
+mod timeseries;
 
 pub use plots::{bode_svg, modes_vs_position_svg, BodeSeries};
 pub use tables::{
     frf_csv, frf_rows, modes_json, modes_table, read_frf_csv, FrfRow, ModeEntry, ModesReport,
     PositionModes,
 };
+pub use timeseries::{time_series_svg, Panel, TimeSeries};
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -18,7 +18,7 @@ pub struct BodeSeries {
     pub dashed: bool,
 }
 
-const COLORS: [RGBColor; 8] = [
+pub(super) const COLORS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -29,7 +29,7 @@ const COLORS: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-fn perr(path: &Path, e: impl std::fmt::Display) -> ReportError {
+pub(super) fn perr(path: &Path, e: impl std::fmt::Display) -> ReportError {
     ReportError::Plot {
         file: path.to_path_buf(),
         message: e.to_string(),

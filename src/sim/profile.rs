@@ -95,7 +95,11 @@ impl MoveProfile {
         check("a_max", a_max, true)?;
         let distance = (end - start).abs();
         let (t_acc, t_const, v_peak) = if distance >= v_max * v_max / a_max {
-            (v_max / a_max, (distance - v_max * v_max / a_max) / v_max, v_max)
+            (
+                v_max / a_max,
+                (distance - v_max * v_max / a_max) / v_max,
+                v_max,
+            )
         } else {
             let t = (distance / a_max).sqrt();
             (t, 0.0, a_max * t)
@@ -289,7 +293,11 @@ mod tests {
             prev_a = m.acceleration;
             // velocity and acceleration are the derivatives of position and velocity
             let dx = (m1.position - m0.position) / (2.0 * h);
-            assert!((dx - m.velocity).abs() < 1e-7, "t = {t}: {dx} vs {}", m.velocity);
+            assert!(
+                (dx - m.velocity).abs() < 1e-7,
+                "t = {t}: {dx} vs {}",
+                m.velocity
+            );
             let dv = (m1.velocity - m0.velocity) / (2.0 * h);
             assert!((dv - m.acceleration).abs() < 1e-3 * a + j * h);
         }

@@ -408,7 +408,10 @@ pub(crate) fn parse(fd: &El) -> Result<Extension, UrdfError> {
 fn servo(p: &El) -> Result<ServoSpec, UrdfError> {
     use Range::*;
     const TN: &str = "velocity_integral_time_s";
-    let tn_expected = format!("{} or `none` (a proportional velocity loop)", Positive.expected());
+    let tn_expected = format!(
+        "{} or `none` (a proportional velocity loop)",
+        Positive.expected()
+    );
     let raw = p.str(TN, tn_expected.clone())?;
     let velocity_integral_time = if raw.trim() == "none" {
         None
