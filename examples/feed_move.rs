@@ -3,7 +3,8 @@
 //!
 //! The drive's `<servo>` (semi-closed loop on the motor encoder) moves the table 30 mm from
 //! 100 mm at 1, 2 and 3 cm/s with a jerk-limited profile (1 m/s², 100 m/s³), and once at 3 cm/s
-//! with a plain trapezoid (unlimited jerk) for contrast. The time-domain drive carries the
+//! with a plain trapezoid (unlimited jerk) and once with full velocity feed-forward (which
+//! removes the following error `v/K_v` and leaves the dynamic and elastic part). The time-domain drive carries the
 //! flexible screw and every element; the elastic deformation between the motor side
 //! (`p·θ_motor`) and the table is compared with the quasi-static lag of the linear model
 //! (`LinearDrive::elastic_lag`: `(m·a + c·v)/k`, paper 004 Eq. 11).
@@ -41,6 +42,7 @@ struct Run {
     label: String,
     feed: f64,
     jerk_limited: bool,
+    feedforward: bool,
     t: Vec<f64>,
     cmd: Vec<f64>,
     table: Vec<f64>,
@@ -93,7 +95,17 @@ fn simulate(
     lags: &LagTable,
     feed: f64,
     jerk_limited: bool,
+    feedforward: bool,
 ) -> Result<Run, AnyError> {
+    let mut model = model.clone();
+    if feedforward {
+        model
+            .servo
+            .as_mut()
+            .ok_or("the model has no servo")?
+            .velocity_feedforward = 1.0;
+    }
+    let model = &model;
     let end = START + STROKE;
     let profile = if jerk_limited {
         MoveProfile::jerk_limited(START, end, feed, A_MAX, JERK)?
@@ -105,14 +117,16 @@ fn simulate(
     let p = model.screw.lead_per_rad();
     let n = ((profile.duration() + SETTLE) / DT).ceil() as usize;
     let label = format!(
-        "{}_{:.0}cm_s",
+        "{}_{:.0}cm_s{}",
         if jerk_limited { "jerk" } else { "trapezoid" },
-        feed * 100.0
+        feed * 100.0,
+        if feedforward { "_ff" } else { "" }
     );
     let mut run = Run {
         label,
         feed,
         jerk_limited,
+        feedforward,
         t: vec![],
         cmd: vec![],
         table: vec![],
@@ -234,7 +248,7 @@ fn write_run(out: &Path, run: &Run) -> Result<(), AnyError> {
         },
     ];
     let title = format!(
-        "feed move {} mm → {} mm at {:.0} cm/s ({}), semi-closed loop",
+        "feed move {} mm → {} mm at {:.0} cm/s ({}{}), semi-closed loop",
         START * 1e3,
         (START + STROKE) * 1e3,
         run.feed * 100.0,
@@ -242,6 +256,11 @@ fn write_run(out: &Path, run: &Run) -> Result<(), AnyError> {
             "jerk-limited"
         } else {
             "trapezoid"
+        },
+        if run.feedforward {
+            ", velocity feed-forward"
+        } else {
+            ""
         }
     );
     report::time_series_svg(
@@ -258,10 +277,16 @@ fn main() -> Result<(), AnyError> {
     let model = feeddrive::model::samples::default_drive();
     let out = Path::new("out/feed_move");
     let lags = LagTable::new(&model)?;
-    let cases = [(0.01, true), (0.02, true), (0.03, true), (0.03, false)];
+    let cases = [
+        (0.01, true, false),
+        (0.02, true, false),
+        (0.03, true, false),
+        (0.03, false, false),
+        (0.03, true, true),
+    ];
     let runs = cases
         .par_iter()
-        .map(|&(v, j)| simulate(&model, &lags, v, j))
+        .map(|&(v, j, ff)| simulate(&model, &lags, v, j, ff))
         .collect::<Result<Vec<_>, _>>()?;
     for r in &runs {
         write_run(out, r)?;
@@ -288,11 +313,18 @@ fn main() -> Result<(), AnyError> {
         l0.per_acceleration,
         l0.per_velocity
     );
+    let following = |r: &Run| {
+        if r.feedforward {
+            0.0
+        } else {
+            r.feed / s.position_gain
+        }
+    };
     let mut table = String::from(
-        "| run | feed [cm/s] | v/K_v [µm] | max cmd − table [µm] | max cmd − motor [µm] | max elastic [µm] | max quasi-static [µm] | rms dynamic part [µm] | end error (after 0.2 s) [µm] | settling to 1 µm [ms] | max torque [N·m] |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| run | feed [cm/s] | (1 − k_ff)·v/K_v [µm] | max cmd − table [µm] | max cmd − motor [µm] | max elastic [µm] | max quasi-static [µm] | rms dynamic part [µm] | end error (after 0.2 s) [µm] | settling to 1 µm [ms] | max torque [N·m] |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut csv = String::from(
-        "run,feed_m_s,v_over_kv_m,max_error_table_m,max_error_motor_m,max_elastic_m,max_elastic_quasi_static_m,rms_elastic_dynamic_m,end_error_m,settling_s,max_torque_nm\n",
+        "run,feed_m_s,following_error_m,max_error_table_m,max_error_motor_m,max_elastic_m,max_elastic_quasi_static_m,rms_elastic_dynamic_m,end_error_m,settling_s,max_torque_nm\n",
     );
     for r in &runs {
         let m = &r.summary;
@@ -301,10 +333,10 @@ fn main() -> Result<(), AnyError> {
             .map_or("not settled".to_string(), |t| format!("{:.1}", t * 1e3));
         writeln!(
             table,
-            "| {} | {:.0} | {:.1} | {:.1} | {:.1} | {:.3} | {:.3} | {:.3} | {:.2e} | {settle} | {:.3} |",
+            "| {} | {:.0} | {:.1} | {:.2} | {:.2} | {:.4} | {:.4} | {:.1e} | {:.1e} | {settle} | {:.3} |",
             r.label,
             r.feed * 100.0,
-            r.feed / s.position_gain * 1e6,
+            following(r) * 1e6,
             m.max_error_table * 1e6,
             m.max_error_motor * 1e6,
             m.max_elastic * 1e6,
@@ -318,7 +350,7 @@ fn main() -> Result<(), AnyError> {
             "{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e}",
             r.label,
             r.feed,
-            r.feed / s.position_gain,
+            following(r),
             m.max_error_table,
             m.max_error_motor,
             m.max_elastic,
