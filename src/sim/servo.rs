@@ -34,11 +34,12 @@
 //! // 0.1 mm at up to 2 cm/s, 0.5 m/s², jerk 100 m/s³
 //! let profile = MoveProfile::jerk_limited(0.2, 0.2001, 0.02, 0.5, 100.0).unwrap();
 //! let dt = servo.sample_time() / 5.0;
-//! for _ in 0..2000 {
+//! while drive.time() < 0.3 {
 //!     let cmd = profile.at(drive.time());
 //!     servo.step(&mut drive, &cmd, dt).unwrap();
 //! }
-//! // after 50 ms the table is at the target within 1 µm
+//! // the move takes 33 ms; 0.3 s after its start the table is at the target within 1 µm
+//! assert!((profile.duration() - 0.0333).abs() < 1e-4);
 //! assert!((drive.table_position() - 0.2001).abs() < 1e-6);
 //! ```
 
