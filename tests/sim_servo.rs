@@ -394,6 +394,11 @@ fn elastic_lag_during_acceleration_is_the_quasi_static_deformation() {
         m_t * c_t,
         c_ax * c_t
     );
+    // the library's quasi-static lag is this one
+    let lib = linear.elastic_lag(sys.x_t).unwrap();
+    assert!((lib.per_acceleration - lag_per_acc).abs() < 1e-9 * lag_per_acc);
+    assert!((lib.per_velocity - lag_per_vel).abs() < 1e-9 * lag_per_vel);
+    assert!((lib.compliance - c_t).abs() < 1e-9 * c_t);
     // m/k is the table's share; the full quasi-static lag also carries the screw's own rotary
     // inertia through the coupling and the screw's torsion (J_s/k_c alone is 1.1e-8 s², 4 %)
     // and the table's pitch (its inertia acts 60 mm above the screw axis): within 10 %

@@ -289,3 +289,74 @@ impl Servo {
         Ok(torque)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::samples;
+
+    fn servo() -> Servo {
+        Servo::from_model(&samples::default_drive()).unwrap()
+    }
+
+    #[test]
+    fn new_captures_errors() {
+        let mut model = samples::default_drive();
+        let spec = model.servo.clone().unwrap();
+        assert!(matches!(
+            Servo::new(&spec, 0.0),
+            Err(ServoError::BadLead { .. })
+        ));
+        let mut bad = spec.clone();
+        bad.torque_limit = 0.0;
+        match Servo::new(&bad, 0.02) {
+            Err(ServoError::Spec(e)) => assert_eq!(e.fields(), ["servo.torque_limit"]),
+            other => panic!("{other:?}"),
+        }
+        model.servo = None;
+        let e = Servo::from_model(&model).unwrap_err();
+        assert!(e.to_string().contains("<servo …/>"), "{e}");
+    }
+
+    #[test]
+    fn update_captures_errors() {
+        let ts = servo().sample_time();
+        let rest = MotionPoint::at_rest(0.2);
+        let fb = Feedback {
+            position: 0.2,
+            motor_velocity: 0.0,
+        };
+        let mut s = servo();
+        let e = s
+            .update(
+                &MotionPoint {
+                    velocity: f64::NAN,
+                    ..rest
+                },
+                &fb,
+                0.0,
+            )
+            .unwrap_err();
+        assert!(e.to_string().contains("set-point velocity is NaN"), "{e}");
+        s.update(&rest, &fb, 1.0).unwrap();
+        let e = s.update(&rest, &fb, 1.0 - 2.0 * ts).unwrap_err();
+        assert!(e.to_string().contains("time runs backwards"), "{e}");
+        let e = s.update(&rest, &fb, 1.0 + 3.0 * ts).unwrap_err();
+        assert!(e.to_string().contains("were skipped"), "{e}");
+        // on time: fine, and at rest on target the command is zero
+        assert_eq!(s.update(&rest, &fb, 1.0 + ts).unwrap(), 0.0);
+    }
+
+    #[test]
+    fn step_rejects_a_step_longer_than_the_sample_time() {
+        let model = samples::default_drive();
+        let mut drive = FeedDrive::new(&model, 0.2, &crate::sim::SimOptions::default()).unwrap();
+        let mut s = servo();
+        let rest = MotionPoint::at_rest(0.2);
+        for dt in [2.0 * s.sample_time(), 0.0, f64::NAN] {
+            let e = s.step(&mut drive, &rest, dt).unwrap_err();
+            assert!(e.to_string().contains("at most the sample time"), "{e}");
+        }
+        assert_eq!(drive.time(), 0.0);
+    }
+}
