@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 /// Quasi-static deformation between motor side and table at one table position.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElasticLag {
-    /// Table position [m].
+    /// Table position \[m\].
     pub x_t: f64,
     /// Lag per motor-side acceleration `λ_a` [m per m/s² = s²]: `≈ m_table / k`.
     pub per_acceleration: f64,
@@ -26,7 +26,7 @@ pub struct ElasticLag {
 }
 
 impl ElasticLag {
-    /// The lag `λ_a·a + λ_v·v` [m] (table behind the motor side for positive values).
+    /// The lag `λ_a·a + λ_v·v` \[m\] (table behind the motor side for positive values).
     #[must_use]
     pub fn lag(&self, acceleration: f64, velocity: f64) -> f64 {
         self.per_acceleration * acceleration + self.per_velocity * velocity
@@ -64,7 +64,7 @@ fn constrained(
 
 impl LinearDrive {
     /// The quasi-static elastic lag of the table behind the motor side at table position
-    /// `x_t` [m]; see the module docs.
+    /// `x_t` \[m\]; see the module docs.
     pub fn elastic_lag(&self, x_t: f64) -> Result<ElasticLag, LinearError> {
         let sys = self.at(x_t)?;
         let p = self.model().screw.lead_per_rad();

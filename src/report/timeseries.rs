@@ -26,7 +26,7 @@ pub struct Panel {
     pub series: Vec<TimeSeries>,
 }
 
-/// Stacked panels over the common time vector `t` [s], written atomically to `path`. Every
+/// Stacked panels over the common time vector `t` \[s\], written atomically to `path`. Every
 /// series must have as many values as `t`; non-finite values are an error.
 pub fn time_series_svg(
     path: &Path,

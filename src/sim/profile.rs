@@ -13,10 +13,10 @@
 //! so `|v| ≤ v_max`, `|a| ≤ a_max` and `|jerk| ≤ a_max / T_j = j_max`, the move lasts `T_j`
 //! longer, and position, velocity and acceleration are continuous. Everything is in closed form.
 
-/// Position [m], velocity [m/s] and acceleration [m/s²] of a set-point at one time.
+/// Position \[m\], velocity [m/s] and acceleration [m/s²] of a set-point at one time.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct MotionPoint {
-    /// Position [m].
+    /// Position \[m\].
     pub position: f64,
     /// Velocity [m/s].
     pub velocity: f64,
@@ -25,7 +25,7 @@ pub struct MotionPoint {
 }
 
 impl MotionPoint {
-    /// At rest at `position` [m].
+    /// At rest at `position` \[m\].
     #[must_use]
     pub fn at_rest(position: f64) -> Self {
         MotionPoint {
@@ -54,17 +54,17 @@ pub struct MoveProfile {
     start: f64,
     /// +1 or −1.
     dir: f64,
-    /// |end − start| [m].
+    /// |end − start| \[m\].
     distance: f64,
     /// Acceleration of the trapezoid [m/s²].
     a: f64,
     /// Peak velocity of the trapezoid (v_max, or less for a short, triangular move) [m/s].
     v_peak: f64,
-    /// Acceleration time of the trapezoid [s].
+    /// Acceleration time of the trapezoid \[s\].
     t_acc: f64,
-    /// Constant-velocity time of the trapezoid [s].
+    /// Constant-velocity time of the trapezoid \[s\].
     t_const: f64,
-    /// Moving-average length (0: trapezoidal) [s].
+    /// Moving-average length (0: trapezoidal) \[s\].
     t_jerk: f64,
 }
 
@@ -131,7 +131,7 @@ impl MoveProfile {
         Ok(p)
     }
 
-    /// Total duration of the move [s] (at rest at `end` afterwards).
+    /// Total duration of the move \[s\] (at rest at `end` afterwards).
     #[must_use]
     pub fn duration(&self) -> f64 {
         2.0 * self.t_acc + self.t_const + self.t_jerk
@@ -143,7 +143,7 @@ impl MoveProfile {
         self.v_peak
     }
 
-    /// The time window `(from, to)` [s] of the first phase at constant acceleration `a_max`
+    /// The time window `(from, to)` \[s\] of the first phase at constant acceleration `a_max`
     /// (empty, `from ≥ to`, if the smoothing is longer than the acceleration phase).
     #[must_use]
     pub fn constant_acceleration_phase(&self) -> (f64, f64) {
@@ -196,7 +196,7 @@ impl MoveProfile {
         }
     }
 
-    /// Position, velocity and acceleration at time `t` [s] from the start of the move (at rest
+    /// Position, velocity and acceleration at time `t` \[s\] from the start of the move (at rest
     /// at `start` before 0, at `end` after [`MoveProfile::duration`]).
     #[must_use]
     pub fn at(&self, t: f64) -> MotionPoint {

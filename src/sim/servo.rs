@@ -65,7 +65,7 @@ pub enum ServoError {
     /// Time, step or input values that cannot be used.
     #[error("servo at t = {t} s: {problem}")]
     BadInput {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
         /// What is wrong, with the values.
         problem: String,
@@ -78,7 +78,7 @@ pub enum ServoError {
 /// The measurements the controller reads at a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Feedback {
-    /// Measured table position [m] (motor encoder × p, or linear scale).
+    /// Measured table position \[m\] (motor encoder × p, or linear scale).
     pub position: f64,
     /// Motor angular velocity [rad/s].
     pub motor_velocity: f64,
@@ -134,7 +134,7 @@ impl Servo {
         &self.spec
     }
 
-    /// Controller sample time [s].
+    /// Controller sample time \[s\].
     #[must_use]
     pub fn sample_time(&self) -> f64 {
         self.spec.sample_time
@@ -164,7 +164,7 @@ impl Servo {
         self.saturated
     }
 
-    /// Controller at time `t` [s]: if a sample is due (the first call, or `t` at or past the
+    /// Controller at time `t` \[s\]: if a sample is due (the first call, or `t` at or past the
     /// next sample instant), compute a new torque command from the set-point and the
     /// measurements and hold it; otherwise keep the held one. Returns the held command [N·m].
     ///
@@ -234,7 +234,7 @@ impl Servo {
         Ok(self.command)
     }
 
-    /// Advance the current loop by `h` [s] with the held command; returns the motor torque at
+    /// Advance the current loop by `h` \[s\] with the held command; returns the motor torque at
     /// the end [N·m] (exact for the held command).
     pub fn advance_current_loop(&mut self, h: f64) -> f64 {
         let decay = (-h.max(0.0) / self.tau).exp();
@@ -260,7 +260,7 @@ impl Servo {
         })
     }
 
-    /// One step `dt` [s] of `drive` under this servo with the set-point `setpoint` at the
+    /// One step `dt` \[s\] of `drive` under this servo with the set-point `setpoint` at the
     /// drive's current time: feedback, controller (if a sample is due), current loop,
     /// `motor.torque`, drive step. Returns the motor torque at the end of the step [N·m].
     ///
