@@ -249,6 +249,11 @@
            sample_time_s="125e-6" velocity_feedforward="0" position_feedback="motor-encoder"/>
     <!-- Elements for effects that are off in this file (values used when switched on). -->
     <thrust_torque coefficient_m="0.0"/>
+    <!-- A workpiece for `payload-mass` (assumed): a 10 kg block 300 x 200 x 50 mm resting on
+         the table top (z = 75 mm above the screw axis), its centre 25 mm above the top; the
+         inertia is the block's about its centre. diagnose fits its mass with this shape. -->
+    <payload mass_kg="10" com_x_m="0" com_y_m="0" com_z_m="0.1"
+             ixx_kgm2="0.0354" iyy_kgm2="0.0771" izz_kgm2="0.1083"/>
     <effects enabled="screw-flexibility nut-lateral-stiffness bearing-compliance coupling-compliance guideway-compliance"/>
   </feed_drive>
 </robot>

@@ -24,8 +24,10 @@
 pub mod candidates;
 pub mod features;
 pub mod fit;
+pub mod measured;
 pub mod pairing;
 pub mod report;
+pub mod synth;
 
 use crate::linear::{LinearDrive, LinearError, LinearOptions};
 use crate::model::DriveModel;
@@ -46,6 +48,14 @@ pub enum DiagnoseError {
     /// No measured modes.
     #[error("the measured data hold no modes (need at least one mode at one position)")]
     NoData,
+    /// A candidate id is not known for this model.
+    #[error("unknown candidate `{id}` for this model; expected one of: {expected}")]
+    UnknownCandidate {
+        /// The id.
+        id: String,
+        /// The ids this model offers.
+        expected: String,
+    },
     /// A measured position is outside the model's travel.
     #[error("measured position {position_m} m is outside the model's travel [{min_m}, {max_m}] m")]
     Position {

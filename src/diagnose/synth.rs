@@ -1,0 +1,110 @@
+//! "Measured" data with a hidden effect, for testing the diagnosis: a model with chosen
+//! effects switched on (or parameters changed) at chosen magnitudes, plus measurement
+//! realism — a small random scatter of every other parameter, frequency noise, a limited
+//! band and only the modes that show in the measured channels. Nothing but the data goes
+//! to `diagnose`.
+
+use super::candidates::{apply, candidates, Candidate, Parameter};
+use super::features::{default_channels, modes_of, ChannelPair, MeasuredMode, MeasuredModes};
+use super::DiagnoseError;
+use crate::excite::SplitMix64;
+use crate::model::DriveModel;
+use std::collections::BTreeMap;
+
+/// What to hide in the data and how realistic to make them.
+#[derive(Debug, Clone)]
+pub struct SynthSpec {
+    /// Hidden changes: a candidate id (`payload-mass`, `parameter:nut.ball_stiffness`, …) and
+    /// its value (the candidate's parameter: a mass, preload, coefficient or factor).
+    pub hidden: Vec<(String, f64)>,
+    /// Table positions [m].
+    pub positions: Vec<f64>,
+    /// Channel pairs "measured" (default: [`default_channels`]).
+    pub channels: Vec<ChannelPair>,
+    /// Band [Hz].
+    pub band_hz: (f64, f64),
+    /// Relative scatter of every parameter (uniform in ±`perturb`, default 0.03).
+    pub perturb: f64,
+    /// Relative standard deviation of the frequency noise (default 0.005).
+    pub freq_noise: f64,
+    /// A mode is listed where its relative peak reaches this in a channel (default 0.05).
+    pub visibility: f64,
+    /// Random seed.
+    pub seed: u64,
+}
+
+impl Default for SynthSpec {
+    fn default() -> Self {
+        SynthSpec {
+            hidden: vec![],
+            positions: vec![0.05, 0.2, 0.35],
+            channels: default_channels(),
+            band_hz: (50.0, 1100.0),
+            perturb: 0.03,
+            freq_noise: 0.005,
+            visibility: 0.05,
+            seed: 1,
+        }
+    }
+}
+
+/// Look up a candidate of `model` by id (the same knobs `diagnose` fits).
+pub fn knob(model: &DriveModel, id: &str) -> Result<Candidate, DiagnoseError> {
+    candidates(model)
+        .into_iter()
+        .find(|c| c.id == id)
+        .ok_or_else(|| DiagnoseError::UnknownCandidate {
+            id: id.to_string(),
+            expected: candidates(model)
+                .iter()
+                .map(|c| c.id.clone())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
+/// The true model (scattered, with the hidden changes) and its measured modes.
+pub fn synthesize(
+    model: &DriveModel,
+    spec: &SynthSpec,
+) -> Result<(DriveModel, MeasuredModes), DiagnoseError> {
+    let mut rng = SplitMix64::new(spec.seed);
+    let mut truth = model.clone();
+    // scatter every parameter the diagnosis could recalibrate (also those it will not name)
+    for p in Parameter::ALL {
+        let c = Candidate {
+            id: String::new(),
+            knob: super::candidates::Knob::Recalibrate(p),
+            params: vec![],
+        };
+        let f = 1.0 + spec.perturb * (2.0 * rng.next_f64() - 1.0);
+        truth = apply(&truth, &c, &[f]);
+    }
+    for (id, v) in &spec.hidden {
+        let c = knob(&truth, id)?;
+        truth = apply(&truth, &c, &[*v]);
+    }
+    let modes = modes_of(&truth, &spec.positions, &spec.channels, spec.band_hz)?;
+    let mut out = MeasuredModes {
+        modes: vec![],
+        channels: vec![],
+        band_hz: spec.band_hz,
+    };
+    for (x, ms) in spec.positions.iter().zip(modes) {
+        let mut k = 0;
+        for m in ms.iter().filter(|m| {
+            m.freq_hz >= spec.band_hz.0 && m.freq_hz <= spec.band_hz.1 && m.visible(spec.visibility)
+        }) {
+            k += 1;
+            out.modes.push(MeasuredMode {
+                position_m: *x,
+                mode: k,
+                freq_hz: m.freq_hz * (1.0 + spec.freq_noise * rng.next_gaussian()),
+                damping_ratio: Some(m.damping_ratio),
+                freq_rel_sigma: Some(spec.freq_noise),
+                visibility: BTreeMap::new(),
+            });
+        }
+    }
+    Ok((truth, out))
+}
