@@ -17,6 +17,8 @@
 //!   damping correction;
 //! * `estimate.rs`: [`Welch`], [`CrossSpectra`], [`FrfEstimate`], [`Detrend`];
 //! * `damping.rs`: [`half_power_damping`];
+//! * `pencil.rs`: [`matrix_pencil`] ([`DampedExponential`]): frequencies and damping of the
+//!   modes in a short free-decay record (e.g. a ring-down while the nut moves);
 //! * `sdof.rs`: [`Sdof`], [`ZohSdof`]; `error.rs`: [`ExciteError`].
 //!
 //! # Which excitation, which window
@@ -77,6 +79,7 @@ mod damping;
 mod error;
 mod estimate;
 mod multisine;
+mod pencil;
 mod rng;
 mod sdof;
 mod signals;
@@ -87,6 +90,7 @@ pub use damping::half_power_damping;
 pub use error::ExciteError;
 pub use estimate::{CrossSpectra, Detrend, FrfEstimate, Welch};
 pub use multisine::{crest_factor, BandLimitedRandom, Multisine};
+pub use pencil::{matrix_pencil, DampedExponential};
 pub use rng::SplitMix64;
 pub use sdof::{Sdof, ZohSdof};
 pub use signals::{Chirp, Excitation, HalfSinePulse};
