@@ -1,6 +1,7 @@
 //! Excitation sweep of the default drive at 50/200/350 mm (paper 000, section 4): a
-//! band-limited random motor torque drives the time-domain drive; the motor angle is recorded
-//! and the FRF estimated with Welch's H1 (Hann, 50 % overlap, linear detrend); the linear
+//! band-limited random motor torque drives the time-domain drive (held in place by a weak
+//! position loop, so that its rigid-body mode does not wander out of the travel); the applied
+//! torque and the motor angle are recorded and the FRF estimated with Welch's H1 (Hann, 50 % overlap, linear detrend); the linear
 //! model's FRF of the same drive is drawn next to it in one Bode plot per position.
 //!
 //! Writes `out/sweep/frf_<mm>mm.csv` (time-domain H1 and the linear FRF, DESIGN.md format with
@@ -13,6 +14,7 @@ use feeddrive::excite::{BandLimitedRandom, Detrend, Excitation, Welch, Window};
 use feeddrive::linear::{Channel, LinearDrive, LinearOptions};
 use feeddrive::report::{self, BodeSeries};
 use feeddrive::sim::{FeedDrive, SimOptions};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use num_complex::Complex64;
 use rayon::prelude::*;
 use std::path::Path;
@@ -58,24 +60,56 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let positions = [0.05, 0.2, 0.35];
     let n = N_FFT * 9 / 2;
     let fs = 1.0 / DT;
+    // one progress bar per position (on stderr; hidden when it is not a terminal)
+    let bars = MultiProgress::new();
+    let style = ProgressStyle::with_template(
+        "{prefix:>7} [{bar:40}] {percent:>3} % of {len} steps, {elapsed} (eta {eta})",
+    )?
+    .progress_chars("=> ");
+    let bar_of: Vec<ProgressBar> = positions
+        .iter()
+        .map(|x| {
+            let b = bars.add(ProgressBar::new(n as u64));
+            b.set_style(style.clone());
+            b.set_prefix(format!("{:.0} mm", x * 1e3));
+            b
+        })
+        .collect();
     let results: Vec<Result<Peaks, String>> = positions
         .par_iter()
-        .map(|&x| {
+        .zip(bar_of.par_iter())
+        .map(|(&x, bar)| {
             let run = || -> Result<Peaks, AnyError> {
-                let u = BandLimitedRandom::new(5.0, 1500.0, 0.3, 7)?.generate(fs, n)?;
+                let noise = BandLimitedRandom::new(20.0, 1500.0, 0.3, 7)?.generate(fs, n)?;
                 let mut d = FeedDrive::new(&model, x, &SimOptions::default())?;
+                // open loop, the drive's rigid-body mode wanders off (out of the travel at
+                // 50 mm; the noise starts at 20 Hz for the same reason): a weak position loop (3 Hz, ζ = 0.7 on the rotor + table inertia
+                // J = 4.65e-4 kg·m²) holds it, as a servo holds an axis in a test, and the
+                // noise fades in over 0.2 s; H1 from the applied torque is the open-loop FRF
+                let (wc, j) = (std::f64::consts::TAU * 3.0, 4.65e-4);
+                let (kp, kd) = (j * wc * wc, 2.0 * 0.7 * wc * j);
+                let mut u = Vec::with_capacity(n);
                 let mut y = Vec::with_capacity(n);
-                for &uk in &u {
+                for (k, &nk) in noise.iter().enumerate() {
+                    let fade = (k as f64 * DT / 0.2).min(1.0);
+                    let uk = fade * nk
+                        - kp * d.output("motor.angle")?
+                        - kd * d.output("motor.angvel")?;
                     y.push(d.output("motor.angle")?);
                     d.set_input("motor.torque", uk)?;
                     d.step(DT)?;
+                    u.push(uk);
+                    if k % 4096 == 4095 {
+                        bar.inc(4096);
+                    }
                 }
+                bar.finish();
                 // input u[k] is reached at the end of step k: the output one sample later
                 let est = Welch::new(N_FFT)
                     .with_window(Window::Hann)
                     .with_detrend(Detrend::Linear)
                     .h1(fs, &u[..n - 1], &y[1..])?
-                    .band(10.0, 1000.0);
+                    .band(20.0, 1000.0);
                 let lin = LinearDrive::new(&model, &LinearOptions::default())?;
                 let sys = lin.at(x)?;
                 let modal = sys.modes_below(0.0)?;
