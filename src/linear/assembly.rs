@@ -21,7 +21,7 @@ use crate::model::{DriveModel, Effect, ModelError};
 use crate::screw::{
     rigid_basis, ReductionError, ScrewError, ScrewMesh, ScrewReduction, ScrewSection,
 };
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, Matrix3};
 use std::sync::Arc;
 
 /// Which screw basis the linear model uses.
@@ -349,11 +349,18 @@ fn constrain(t: &DMatrix<f64>, fixed: &[usize]) -> DMatrix<f64> {
     out
 }
 
-/// The table's 6×6 rigid-body mass matrix at the table frame's origin (the nut centre):
-/// `[[m I, −m[c]×], [m[c]×, I_c − m[c]×[c]×]]`, with the payload if `payload-mass` is on.
+/// The table's 6×6 rigid-body mass matrix at the table frame's origin (the nut centre), with the
+/// payload if `payload-mass` is on (see [`rigid_mass_matrix`]).
 #[must_use]
 pub fn table_mass_matrix(model: &DriveModel) -> DMatrix<f64> {
-    let mp = model.table_mass();
+    rigid_mass_matrix(&model.table_mass())
+}
+
+/// The 6×6 mass matrix of a rigid body about its frame's origin, for the coordinates
+/// `(t, ψ)` of a small motion `u(r) = t + ψ × r`:
+/// `[[m I, −m[c]×], [m[c]×, I_c − m[c]×[c]×]]` (c: centre of mass, I_c: inertia about it).
+#[must_use]
+pub fn rigid_mass_matrix(mp: &crate::model::MassProperties) -> DMatrix<f64> {
     let c = mp.com;
     let cx = Matrix3::new(0.0, -c.z, c.y, c.z, 0.0, -c.x, -c.y, c.x, 0.0);
     let mut m = DMatrix::zeros(6, 6);
@@ -363,7 +370,6 @@ pub fn table_mass_matrix(model: &DriveModel) -> DMatrix<f64> {
     m.view_mut((3, 0), (3, 3)).copy_from(&(cx * mp.mass));
     m.view_mut((3, 3), (3, 3))
         .copy_from(&(mp.inertia - cx * cx * mp.mass));
-    let _ = Vector3::<f64>::zeros();
     m
 }
 
@@ -440,17 +446,25 @@ impl LinearDrive {
     /// moved), to project a state from one basis onto another in the kinetic-energy norm.
     #[must_use]
     pub fn mass_cross(&self, a: &LinearSystem, b: &LinearSystem) -> DMatrix<f64> {
-        let c = a.coords;
+        self.mass_product(&a.t, &b.t)
+    }
+
+    /// `Aᵀ M_phys B` for two sets of physical coordinate vectors (columns of `a`, `b`, each
+    /// with [`LinearDrive::coords`]`.len()` rows): motor inertia, the screw's consistent mass
+    /// (banded) and the table's rigid-body mass (with the payload if `payload-mass` is on).
+    #[must_use]
+    pub fn mass_product(&self, a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+        let c = self.coords();
         let n_dof = self.mesh.n_dof();
-        let ta_m = a.t.row(c.motor()).into_owned();
-        let tb_m = b.t.row(c.motor()).into_owned();
+        let ta_m = a.row(c.motor()).into_owned();
+        let tb_m = b.row(c.motor()).into_owned();
         let mut out = ta_m.transpose() * tb_m * self.model.motor.inertia;
-        let ta_s = a.t.rows(c.screw_start(), n_dof).into_owned();
-        let tb_s = b.t.rows(c.screw_start(), n_dof).into_owned();
+        let ta_s = a.rows(c.screw_start(), n_dof).into_owned();
+        let tb_s = b.rows(c.screw_start(), n_dof).into_owned();
         out += ta_s.transpose() * banded_mul(&self.m_s, &tb_s, SCREW_HALF_BAND);
-        let ta_t = a.t.rows(c.table(0), 6);
-        let tb_t = b.t.rows(c.table(0), 6);
-        out += ta_t.transpose() * &a.table_mass * tb_t;
+        let ta_t = a.rows(c.table(0), 6);
+        let tb_t = b.rows(c.table(0), 6);
+        out += ta_t.transpose() * table_mass_matrix(&self.model) * tb_t;
         out
     }
 }

@@ -20,7 +20,9 @@ mod frf;
 mod modes;
 mod sweep;
 
-pub use assembly::{LinearDrive, LinearError, LinearOptions, LinearSystem, ScrewBasisKind};
+pub use assembly::{
+    rigid_mass_matrix, LinearDrive, LinearError, LinearOptions, LinearSystem, ScrewBasisKind,
+};
 pub use channels::{Channel, ChannelError, Quantity};
 pub use modes::{ModalAnalysis, Mode, DIRECTIONS};
 pub use sweep::frequency_lines;

@@ -1,13 +1,15 @@
 //! [`FeedDrive`]: the time-domain drive (see the module docs of [`crate::sim`]).
 
 use super::newmark::Newmark;
+use super::rigid::RigidVectors;
+use super::wrench::Wrench;
+use crate::coords::SparseRow;
+use crate::elements::{Context, ElementHandle};
 use crate::linear::{
     Channel, LinearDrive, LinearError, LinearOptions, LinearSystem, ScrewBasisKind,
 };
-use crate::model::DriveModel;
-use crate::urdf::rapier::{pose_to_rapier, RapierHandles};
-use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
-use rapier3d_f64::prelude::{ImpulseJointSet, RigidBodyHandle, RigidBodySet, RigidBodyType};
+use crate::model::{DriveModel, MassProperties};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use std::collections::BTreeMap;
 
 /// Options of the time-domain drive.
@@ -26,6 +28,25 @@ pub struct SimOptions {
     /// How far the nut centre may go beyond the ends of the travel (vibration at an end)
     /// before the run ends with an error [m] (default: 0.1 mm).
     pub travel_margin: f64,
+    /// Gravity in the caller's world [m/s²] (default: 9.81 along −z). The drive's deflections
+    /// are taken from the static equilibrium under the weight of its modelled masses (payload
+    /// included), so gravity enters only through [`SimOptions::compensate_payload`]; a body
+    /// resting on the table brings its weight through the contact feedback.
+    pub gravity: Vector3<f64>,
+    /// The model's payload (`payload-mass`) is the body (or bodies) of the caller's world
+    /// resting on the table (default: false). Its rigid inertia is then already integrated by
+    /// the drive, so the contact feedback adds the touching bodies' `m (a − g)` to the contact
+    /// load and feeds back only the remainder (see [`FeedDrive::read_contacts`]).
+    pub compensate_payload: bool,
+    /// Steps between two checks of the energy balance on a drive without nonlinear elements
+    /// (default: 8; nonlinear elements: every step). The balance is cumulative, so a violation
+    /// ends the run at the next check; the energy terms are exact at any call of
+    /// [`FeedDrive::energy`].
+    pub energy_check_interval: usize,
+    /// Largest uncompensated mass on the table, as a fraction of the model's table mass, that
+    /// the lagged contact feedback accepts before it ends the run with
+    /// [`SimError::AddedMass`] (default: 0.5; see [`FeedDrive::read_contacts`]).
+    pub added_mass_limit: f64,
 }
 
 impl Default for SimOptions {
@@ -36,6 +57,10 @@ impl Default for SimOptions {
             energy_tolerance: 1e-6,
             max_iterations: 20,
             travel_margin: 1e-4,
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            compensate_payload: false,
+            energy_check_interval: 8,
+            added_mass_limit: 0.5,
         }
     }
 }
@@ -84,6 +109,34 @@ pub enum SimError {
     /// A Rapier body of the drive is missing.
     #[error("Rapier: no body for link `{0}` in the handles")]
     MissingBody(String),
+    /// A call needs the drive attached to a Rapier world first.
+    #[error("{0}: the drive is not attached to a Rapier world (call attach_to_rapier first)")]
+    NotAttached(&'static str),
+    /// A load or base motion given to the drive is not finite.
+    #[error("{what}: value {value:?} is not finite")]
+    BadLoad {
+        /// Which load.
+        what: &'static str,
+        /// The value.
+        value: String,
+    },
+    /// The lagged contact feedback would be unstable: too much mass rides on the table
+    /// without being in the model.
+    #[error("t = {t} s: {mass:.3} kg of dynamic bodies touch the table, {compensated:.3} kg of it compensated as the model's payload: the uncompensated {uncompensated:.3} kg exceeds {limit} of the table's {table_mass:.3} kg, and the one-step-lagged contact force would be unstable (explicit added mass). Put the resting body into the model as payload (payload-mass) and set SimOptions::compensate_payload")]
+    AddedMass {
+        /// Time.
+        t: f64,
+        /// Mass of the dynamic bodies touching the table [kg].
+        mass: f64,
+        /// Mass compensated (the model's payload) [kg].
+        compensated: f64,
+        /// |mass − compensated| [kg].
+        uncompensated: f64,
+        /// The limit (fraction of the table mass).
+        limit: f64,
+        /// The model's table mass [kg].
+        table_mass: f64,
+    },
 }
 
 /// Energy bookkeeping [J] (paper 002: energy input, dissipated, kinetic, potential).
@@ -109,26 +162,52 @@ impl EnergyReport {
     }
 }
 
-struct RapierLink {
-    motor: RigidBodyHandle,
-    screw: RigidBodyHandle,
-    table: RigidBodyHandle,
-    motor0: Isometry3<f64>,
-    screw0: Isometry3<f64>,
-    table0: Isometry3<f64>,
-    frame_rotation: UnitQuaternion<f64>,
+/// An input channel and its value, with its row in the current basis.
+#[derive(Debug, Clone)]
+pub(super) struct Input {
+    pub ch: Channel,
+    pub value: f64,
+    /// Physical row (the generalised force of a unit load is its transpose).
+    pub phys: SparseRow,
+    /// Reduced row `Tᵀ phys`.
+    pub row: DVector<f64>,
+}
+
+/// Preallocated vectors of the step (no allocation on the linear fast path).
+#[derive(Debug, Clone)]
+struct Buffers {
+    f1: DVector<f64>,
+    q1: DVector<f64>,
+    v1: DVector<f64>,
+    a1: DVector<f64>,
+    r: DVector<f64>,
+    tmp: DVector<f64>,
+}
+
+impl Buffers {
+    fn new(n: usize) -> Self {
+        let z = DVector::zeros(n);
+        Buffers {
+            f1: z.clone(),
+            q1: z.clone(),
+            v1: z.clone(),
+            a1: z.clone(),
+            r: z.clone(),
+            tmp: z,
+        }
+    }
 }
 
 /// The drive advanced in time; see [`crate::sim`].
 pub struct FeedDrive {
-    linear: LinearDrive,
-    sys: LinearSystem,
+    pub(super) linear: LinearDrive,
+    pub(super) sys: LinearSystem,
     integ: Newmark,
-    x0: f64,
+    pub(super) x0: f64,
     h: f64,
-    q: DVector<f64>,
-    v: DVector<f64>,
-    a: DVector<f64>,
+    pub(super) q: DVector<f64>,
+    pub(super) v: DVector<f64>,
+    pub(super) a: DVector<f64>,
     /// Linear part of the internal force, `f = K_lin q + C_lin q̇`: the screw and every linear
     /// element (their force law is their tangent).
     k_lin: DMatrix<f64>,
@@ -143,13 +222,29 @@ pub struct FeedDrive {
     nl_work: f64,
     /// Energy dissipated by the linear dampers since the start.
     lin_dissipated: f64,
-    inputs: BTreeMap<String, (Channel, f64)>,
+    pub(super) inputs: BTreeMap<String, Input>,
     f_ext: DVector<f64>,
+    buf: Buffers,
     energy: EnergyReport,
     conservative: bool,
     time: f64,
-    opts: SimOptions,
-    rapier: Option<RapierLink>,
+    pub(super) opts: SimOptions,
+    pub(super) rigid: RigidVectors,
+    /// Base acceleration in the drive frame [m/s²] (reached at the end of the next step).
+    pub(super) base_accel: Vector3<f64>,
+    /// Table loads from the caller (drive frame, about the nut centre: `table.force.*`,
+    /// `table.torque.*`), reached at the end of the next step.
+    pub(super) table_load: Vector6<f64>,
+    /// Contact load on the table from the last [`FeedDrive::read_contacts`] (drive frame,
+    /// about the nut centre, payload-compensated).
+    pub(super) contact_load: Vector6<f64>,
+    /// Physical motor angle, screw angle at the thrust bearing, table coordinates now.
+    pub(super) motor_angle: f64,
+    pub(super) screw_angle: f64,
+    pub(super) table6: Vector6<f64>,
+    pub(super) rapier: Option<super::embed::RapierLink>,
+    /// Steps since the last energy check.
+    since_check: usize,
 }
 
 impl std::fmt::Debug for FeedDrive {
@@ -181,14 +276,14 @@ impl FeedDrive {
             .map(|&i| {
                 let e = linear
                     .elements()
-                    .iter()
-                    .nth(i)
+                    .get(ElementHandle(i))
                     .expect("index from the same set");
                 let z = vec![0.0; e.n_local()];
                 e.force(&z, &z)
             })
             .collect();
-        Ok(FeedDrive {
+        let rigid = RigidVectors::new(&linear, &sys);
+        let mut d = FeedDrive {
             nl_prev,
             nl_work: 0.0,
             lin_dissipated: 0.0,
@@ -206,12 +301,23 @@ impl FeedDrive {
             a: DVector::zeros(n),
             inputs: BTreeMap::new(),
             f_ext: DVector::zeros(n),
+            buf: Buffers::new(n),
             energy: EnergyReport::default(),
             conservative,
             time: 0.0,
             opts: opts.clone(),
+            rigid,
+            base_accel: Vector3::zeros(),
+            table_load: Vector6::zeros(),
+            contact_load: Vector6::zeros(),
+            motor_angle: 0.0,
+            screw_angle: 0.0,
+            table6: Vector6::zeros(),
             rapier: None,
-        })
+            since_check: 0,
+        };
+        d.update_physical();
+        Ok(d)
     }
 
     /// `K_lin`, `C_lin` (screw + linear elements, from their tangents), the conservative part
@@ -242,46 +348,70 @@ impl FeedDrive {
         (k, c, k_pot, nonlinear)
     }
 
+    fn element(&self, i: usize) -> &dyn crate::elements::Element {
+        self.linear
+            .elements()
+            .get(ElementHandle(i))
+            .expect("element index from the same set")
+    }
+
     /// Internal force `f(q, q̇)`: the linear part, plus every nonlinear element's force law
     /// through its kinematics.
     fn internal(&self, q: &DVector<f64>, v: &DVector<f64>) -> DVector<f64> {
         let mut f = &self.k_lin * q + &self.c_lin * v;
-        let elements: Vec<&dyn crate::elements::Element> = self.linear.elements().iter().collect();
         for &i in &self.nonlinear {
             let b = &self.sys.element_b[i];
             let d = b * q;
             let dv = b * v;
-            let fe = elements[i].force(d.as_slice(), dv.as_slice());
-            f += b.transpose() * DVector::from_vec(fe);
+            let fe = self.element(i).force(d.as_slice(), dv.as_slice());
+            f.gemv_tr(1.0, b, &DVector::from_vec(fe), 1.0);
         }
         f
     }
 
-    fn potential(&self, q: &DVector<f64>) -> f64 {
-        let mut p = 0.5 * q.dot(&(&self.k_lin_pot * q));
-        let elements: Vec<&dyn crate::elements::Element> = self.linear.elements().iter().collect();
+    /// Potential energy at `q`; `kq` is a scratch vector.
+    fn potential(&self, q: &DVector<f64>, kq: &mut DVector<f64>) -> f64 {
+        kq.gemv(1.0, &self.k_lin_pot, q, 0.0);
+        let mut p = 0.5 * q.dot(kq);
         for &i in &self.nonlinear {
             let d = &self.sys.element_b[i] * q;
-            p += elements[i].potential(d.as_slice()).unwrap_or(0.0);
+            p += self.element(i).potential(d.as_slice()).unwrap_or(0.0);
         }
         p
     }
 
-    /// `q̄̇ᵀ C_lin q̄̇`: the power of the linear dampers (nonlinear elements' dissipation is
-    /// their work minus their stored potential).
-    fn dissipation_power(&self, v: &DVector<f64>) -> f64 {
-        v.dot(&(&self.c_lin * v))
-    }
-
-    fn load_vector(&self) -> Result<DVector<f64>, SimError> {
-        let mut f = DVector::zeros(self.q.len());
-        for (ch, val) in self.inputs.values() {
-            if *val != 0.0 {
-                let row = ch.row(&self.sys).map_err(LinearError::from)?;
-                f += self.sys.reduce_row(&row) * *val;
+    /// The load vector at the end of the coming step into `f`: input channels, table loads
+    /// (caller's and contacts'), and the base acceleration's inertial load `−Tᵀ M r a_base`.
+    fn load_into(&self, f: &mut DVector<f64>) {
+        f.fill(0.0);
+        for inp in self.inputs.values() {
+            if inp.value != 0.0 {
+                f.axpy(inp.value, &inp.row, 1.0);
             }
         }
-        Ok(f)
+        let tl = self.table_load + self.contact_load;
+        if tl.iter().any(|x| *x != 0.0) {
+            f.gemv_tr(
+                1.0,
+                &self.rigid.t_table,
+                &DVector::from_column_slice(tl.as_slice()),
+                1.0,
+            );
+        }
+        if self.base_accel != Vector3::zeros() {
+            f.gemv(
+                -1.0,
+                &self.rigid.mr_trans,
+                &DVector::from_column_slice(self.base_accel.as_slice()),
+                1.0,
+            );
+        }
+    }
+
+    fn input_rows(&self, ch: &Channel) -> Result<(SparseRow, DVector<f64>), SimError> {
+        let phys = ch.row(&self.sys).map_err(LinearError::from)?;
+        let row = self.sys.reduce_row(&phys);
+        Ok((phys, row))
     }
 
     /// Set the value of an input channel (`motor.torque` [N·m], `table.force.x` [N], …).
@@ -290,6 +420,17 @@ impl FeedDrive {
     /// reached at the end of that step, starting from the value of the end of the previous step
     /// (zero at the start: the drive begins at rest, unloaded). It stays until changed.
     pub fn set_input(&mut self, channel: &str, value: f64) -> Result<(), SimError> {
+        if let Some(inp) = self.inputs.get_mut(channel) {
+            if !value.is_finite() {
+                return Err(LinearError::Channel(crate::linear::ChannelError {
+                    name: channel.to_string(),
+                    problem: format!("value {value} is not finite"),
+                })
+                .into());
+            }
+            inp.value = value;
+            return Ok(());
+        }
         let ch = Channel::parse(channel).map_err(LinearError::from)?;
         if !ch.is_input() {
             return Err(LinearError::Channel(crate::linear::ChannelError {
@@ -305,11 +446,21 @@ impl FeedDrive {
             })
             .into());
         }
-        self.inputs.insert(channel.to_string(), (ch, value));
+        let (phys, row) = self.input_rows(&ch)?;
+        self.inputs.insert(
+            channel.to_string(),
+            Input {
+                ch,
+                value,
+                phys,
+                row,
+            },
+        );
         Ok(())
     }
 
-    /// Value of an output channel now (SI; displacements from the start of the run).
+    /// Value of an output channel now (SI; displacements from the start of the run, relative
+    /// to the drive's frame).
     pub fn output(&self, channel: &str) -> Result<f64, SimError> {
         let ch = Channel::parse(channel).map_err(LinearError::from)?;
         let row = ch.row(&self.sys).map_err(LinearError::from)?;
@@ -331,8 +482,7 @@ impl FeedDrive {
     /// Current nut-centre position [m].
     #[must_use]
     pub fn table_position(&self) -> f64 {
-        let c = self.sys.coords;
-        self.x0 + self.sys.t.row(c.table(0)).dot(&self.q.transpose())
+        self.x0 + self.table6[0]
     }
 
     /// The linear system the drive is currently integrated in (at the last basis position).
@@ -341,10 +491,72 @@ impl FeedDrive {
         &self.sys
     }
 
-    /// Energy bookkeeping.
+    /// The linear drive (model, mesh, elements) this drive integrates.
+    #[must_use]
+    pub fn linear(&self) -> &LinearDrive {
+        &self.linear
+    }
+
+    /// Energy bookkeeping now.
     #[must_use]
     pub fn energy(&self) -> EnergyReport {
-        self.energy
+        self.energy_at(&mut DVector::zeros(self.q.len()))
+    }
+
+    /// The energy report with kinetic, potential and dissipated energy evaluated at the
+    /// current state (`tmp`: scratch of the coordinates' length).
+    fn energy_at(&self, tmp: &mut DVector<f64>) -> EnergyReport {
+        let mut e = self.energy;
+        tmp.gemv(1.0, &self.sys.m, &self.v, 0.0);
+        e.kinetic = 0.5 * self.v.dot(tmp);
+        e.potential = self.potential(&self.q, tmp);
+        let v_nl = if self.nonlinear.is_empty() {
+            0.0
+        } else {
+            tmp.gemv(1.0, &self.k_lin_pot, &self.q, 0.0);
+            e.potential - 0.5 * self.q.dot(tmp)
+        };
+        e.dissipated = self.lin_dissipated + (self.nl_work - v_nl);
+        e
+    }
+
+    /// End the run if the balance `T + V + D − W − P` is off by more than the tolerance.
+    fn check_energy(&self) -> Result<(), SimError> {
+        if !self.conservative {
+            return Ok(());
+        }
+        let e = &self.energy;
+        let bal = e.balance_error();
+        let scale = e.input_work.abs().max(e.kinetic + e.potential);
+        // the discrete balance is exact (to round-off and the Newton tolerance of nonlinear
+        // elements, whose work is booked as the scheme integrates it)
+        let tol = if self.nonlinear.is_empty() {
+            self.opts.energy_tolerance
+        } else {
+            self.opts.energy_tolerance.max(1e-6) * 100.0
+        };
+        let err = bal.abs();
+        if err > tol * scale && err > 1e-300 {
+            return Err(SimError::EnergyImbalance {
+                t: self.time,
+                error: err,
+                tolerance: tol,
+                input: e.input_work,
+            });
+        }
+        Ok(())
+    }
+
+    /// The physical motor angle, screw angle and table coordinates from the state.
+    fn update_physical(&mut self) {
+        let c = self.sys.coords;
+        self.motor_angle = self.sys.t.row(c.motor()).dot(&self.q.transpose());
+        self.screw_angle = self.sys.t.row(c.screw(0, 3)).dot(&self.q.transpose());
+        let mut t6 = Vector6::zeros();
+        for (i, t) in t6.iter_mut().enumerate() {
+            *t = self.rigid.t_table.row(i).dot(&self.q.transpose());
+        }
+        self.table6 = t6;
     }
 
     /// Advance by `dt` [s] (any step; the iteration matrix is refactored when it changes).
@@ -357,8 +569,81 @@ impl FeedDrive {
                 .ok_or(SimError::BadStep { dt })?;
             self.h = dt;
         }
-        let f1 = self.load_vector()?;
-        // Newton on the end acceleration
+        let mut buf = std::mem::replace(&mut self.buf, Buffers::new(0));
+        let res = self.advance(dt, &mut buf);
+        self.buf = buf;
+        res?;
+        self.finish_step(dt)
+    }
+
+    /// Solve the step into `buf.q1`, `buf.v1`, `buf.a1` and book its energy.
+    fn advance(&mut self, dt: f64, buf: &mut Buffers) -> Result<(), SimError> {
+        self.load_into(&mut buf.f1);
+        if self.nonlinear.is_empty() {
+            // linear: the predictor with q̈₊ = q̈, then one correction with the exact iteration
+            // matrix solves the step (`M q̈₊ + K q₊ + C q̇₊ = f₊`)
+            let (q, v, a) = (&self.q, &self.v, &self.a);
+            buf.q1.copy_from(q);
+            buf.q1.axpy(dt, v, 1.0);
+            buf.q1.axpy(0.5 * dt * dt, a, 1.0);
+            buf.v1.copy_from(v);
+            buf.v1.axpy(dt, a, 1.0);
+            buf.r.copy_from(&buf.f1);
+            buf.r.gemv(-1.0, &self.sys.m, a, 1.0);
+            buf.r.gemv(-1.0, &self.k_lin, &buf.q1, 1.0);
+            buf.r.gemv(-1.0, &self.c_lin, &buf.v1, 1.0);
+            if !self.integ.solve_in_place(&mut buf.r) {
+                return Err(SimError::NonFinite { t: self.time + dt });
+            }
+            buf.a1.copy_from(a);
+            buf.a1 += &buf.r;
+            buf.q1.axpy(0.25 * dt * dt, &buf.r, 1.0);
+            buf.v1.axpy(0.5 * dt, &buf.r, 1.0);
+        } else {
+            self.newton(dt, buf)?;
+        }
+        if !(buf
+            .q1
+            .iter()
+            .chain(buf.v1.iter())
+            .chain(buf.a1.iter())
+            .all(|x| x.is_finite()))
+        {
+            return Err(SimError::NonFinite { t: self.time + dt });
+        }
+        // energy: W += (q₊ − q)·f̄, D += h v̄·(C v̄)
+        buf.tmp.copy_from(&buf.q1);
+        buf.tmp -= &self.q;
+        let w = 0.5 * (buf.tmp.dot(&self.f_ext) + buf.tmp.dot(&buf.f1));
+        self.energy.input_work += w;
+        if !self.nonlinear.is_empty() {
+            // work on the nonlinear elements, trapezoidal like the scheme's averaged equation
+            for (j, &i) in self.nonlinear.iter().enumerate() {
+                let b = &self.sys.element_b[i];
+                let dd = b * &buf.tmp;
+                let f_end = self
+                    .element(i)
+                    .force((b * &buf.q1).as_slice(), (b * &buf.v1).as_slice());
+                self.nl_work += dd
+                    .iter()
+                    .zip(f_end.iter().zip(&self.nl_prev[j]))
+                    .map(|(x, (f1, f0))| x * 0.5 * (f1 + f0))
+                    .sum::<f64>();
+                self.nl_prev[j] = f_end;
+            }
+        }
+        // v̄ into r (free after the solve), C v̄ into tmp
+        buf.r.copy_from(&self.v);
+        buf.r += &buf.v1;
+        buf.r *= 0.5;
+        buf.tmp.gemv(1.0, &self.c_lin, &buf.r, 0.0);
+        self.lin_dissipated += dt * buf.r.dot(&buf.tmp);
+        Ok(())
+    }
+
+    /// Newton iterations on the end acceleration (nonlinear elements).
+    fn newton(&mut self, dt: f64, buf: &mut Buffers) -> Result<(), SimError> {
+        let f1 = &buf.f1;
         let mut a1 = self.a.clone();
         let mut converged = false;
         let mut res_rel = f64::INFINITY;
@@ -367,14 +652,7 @@ impl FeedDrive {
         for it in 0..self.opts.max_iterations {
             let fi = self.internal(&q1, &v1);
             let ma = &self.sys.m * &a1;
-            let r = &f1 - &ma - &fi;
-            if self.nonlinear.is_empty() {
-                // linear: one correction with the exact iteration matrix solves the step
-                a1 += self.integ.solve(&r);
-                (q1, v1) = self.integ.predict(&self.q, &self.v, &self.a, &a1);
-                converged = true;
-                break;
-            }
+            let r = f1 - &ma - &fi;
             let scale = f1.amax().max(ma.amax()).max(fi.amax()).max(1e-300);
             res_rel = r.amax() / scale;
             // converged at round-off, or when the residual stops falling below 1e-6
@@ -393,70 +671,33 @@ impl FeedDrive {
                 residual: res_rel,
             });
         }
-        if !(q1
-            .iter()
-            .chain(v1.iter())
-            .chain(a1.iter())
-            .all(|x| x.is_finite()))
-        {
-            return Err(SimError::NonFinite { t: self.time + dt });
-        }
-        // energy: W += (q₊ − q)·f̄, D += h v̄·(C v̄)
-        let dq = &q1 - &self.q;
-        let fbar = (&self.f_ext + &f1) * 0.5;
-        let vbar = (&self.v + &v1) * 0.5;
-        self.energy.input_work += dq.dot(&fbar);
-        self.lin_dissipated += dt * self.dissipation_power(&vbar);
-        if !self.nonlinear.is_empty() {
-            // work on the nonlinear elements, trapezoidal like the scheme's averaged equation
-            let elements: Vec<&dyn crate::elements::Element> =
-                self.linear.elements().iter().collect();
-            for (j, &i) in self.nonlinear.iter().enumerate() {
-                let b = &self.sys.element_b[i];
-                let dd = b * &dq;
-                let f_end = elements[i].force((b * &q1).as_slice(), (b * &v1).as_slice());
-                self.nl_work += dd
-                    .iter()
-                    .zip(f_end.iter().zip(&self.nl_prev[j]))
-                    .map(|(x, (f1, f0))| x * 0.5 * (f1 + f0))
-                    .sum::<f64>();
-                self.nl_prev[j] = f_end;
-            }
-        }
-        self.q = q1;
-        self.v = v1;
-        self.a = a1;
-        self.f_ext = f1;
+        buf.q1.copy_from(&q1);
+        buf.v1.copy_from(&v1);
+        buf.a1.copy_from(&a1);
+        Ok(())
+    }
+
+    /// Accept the step in `self.buf`: state, physical coordinates, energy check, travel, basis.
+    fn finish_step(&mut self, dt: f64) -> Result<(), SimError> {
+        std::mem::swap(&mut self.q, &mut self.buf.q1);
+        std::mem::swap(&mut self.v, &mut self.buf.v1);
+        std::mem::swap(&mut self.a, &mut self.buf.a1);
+        std::mem::swap(&mut self.f_ext, &mut self.buf.f1);
         self.time += dt;
         if !self.nonlinear.is_empty() {
             self.commit_states(dt);
         }
-        self.energy.kinetic = 0.5 * self.v.dot(&(&self.sys.m * &self.v));
-        self.energy.potential = self.potential(&self.q);
-        let v_nl = self.energy.potential - 0.5 * self.q.dot(&(&self.k_lin_pot * &self.q));
-        self.energy.dissipated = self.lin_dissipated + (self.nl_work - v_nl);
-        if self.conservative {
-            let bal = self.energy.balance_error();
-            let scale = self
-                .energy
-                .input_work
-                .abs()
-                .max(self.energy.kinetic + self.energy.potential);
-            // the discrete balance is exact (to round-off and the Newton tolerance of
-            // nonlinear elements, whose work is booked as the scheme integrates it)
-            let (err, tol) = if self.nonlinear.is_empty() {
-                (bal.abs(), self.opts.energy_tolerance)
-            } else {
-                (bal.abs(), self.opts.energy_tolerance.max(1e-6) * 100.0)
-            };
-            if err > tol * scale && err > 1e-300 {
-                return Err(SimError::EnergyImbalance {
-                    t: self.time,
-                    error: err,
-                    tolerance: tol,
-                    input: self.energy.input_work,
-                });
-            }
+        self.update_physical();
+        // the energy check: every `energy_check_interval` steps (the balance is cumulative, so
+        // a violation is caught at the next check), every step with nonlinear elements
+        self.since_check += 1;
+        if self.since_check >= self.opts.energy_check_interval.max(1) || !self.nonlinear.is_empty()
+        {
+            self.since_check = 0;
+            let mut tmp = std::mem::replace(&mut self.buf.tmp, DVector::zeros(0));
+            self.energy = self.energy_at(&mut tmp);
+            self.buf.tmp = tmp;
+            self.check_energy()?;
         }
         // leaving the travel (hitting an end stop) by more than `travel_margin` ends the run
         let x_t = self.table_position();
@@ -488,8 +729,8 @@ impl FeedDrive {
                 (i, b * &self.q, b * &self.v)
             })
             .collect();
-        for (k, e) in self.linear.elements_mut().iter_mut().enumerate() {
-            if let Some((_, d, v)) = locals.iter().find(|(i, _, _)| *i == k) {
+        for (i, d, v) in locals {
+            if let Some(e) = self.linear.elements_mut().get_mut(ElementHandle(i)) {
                 e.update_state(d.as_slice(), v.as_slice(), dt);
             }
         }
@@ -508,100 +749,205 @@ impl FeedDrive {
             lu.solve(&(&cross * y))
                 .unwrap_or_else(|| DVector::zeros(new.n_coords()))
         };
-        let e_before = self.energy.kinetic + self.energy.potential;
+        let e0 = self.energy();
+        let e_before = e0.kinetic + e0.potential;
         let (q, v) = (proj(&self.q), proj(&self.v));
         self.sys = new;
         (self.k_lin, self.c_lin, self.k_lin_pot, self.nonlinear) =
             Self::linear_part(&self.linear, &self.sys);
+        self.rigid = RigidVectors::new(&self.linear, &self.sys);
+        let mut inputs = std::mem::take(&mut self.inputs);
+        for inp in inputs.values_mut() {
+            (inp.phys, inp.row) = self.input_rows(&inp.ch)?;
+        }
+        self.inputs = inputs;
         self.q = q;
         self.v = v;
+        let n = self.q.len();
+        if self.buf.f1.len() != n {
+            self.buf = Buffers::new(n);
+        }
         // acceleration from equilibrium in the new basis (the Newmark average needs it)
-        let f = self.load_vector()?;
+        let mut f = DVector::zeros(n);
+        self.load_into(&mut f);
         let r = &f - self.internal(&self.q, &self.v);
         self.a = lu.solve(&r).unwrap_or_else(|| DVector::zeros(r.len()));
         self.integ = Newmark::new(&self.sys.m, &self.sys.c, &self.sys.k, self.h)
             .ok_or(SimError::BadStep { dt: self.h })?;
-        self.f_ext = self.load_vector()?;
-        self.energy.kinetic = 0.5 * self.v.dot(&(&self.sys.m * &self.v));
-        self.energy.potential = self.potential(&self.q);
-        self.energy.rebasing += self.energy.kinetic + self.energy.potential - e_before;
+        self.f_ext = f;
+        self.update_physical();
+        let e1 = self.energy();
+        self.energy.rebasing += e1.kinetic + e1.potential - e_before;
+        self.energy.kinetic = e1.kinetic;
+        self.energy.potential = e1.potential;
         Ok(())
     }
 
-    /// Make the drive's Rapier bodies (motor rotor, screw, table) kinematic and let them
-    /// follow this drive; their joints are removed (the drive's elements replace them).
-    pub fn attach_to_rapier(
+    // ---- moving base and reaction -------------------------------------------------------
+
+    /// Set the acceleration of the drive's frame (its bed) in the drive's own axes [m/s²],
+    /// reached at the end of the next step (piecewise linear, as the inputs). The drive's
+    /// coordinates are relative to the frame; a base acceleration `a` loads them with the
+    /// inertial force `−Tᵀ M r a` (`r`: the rigid translation of every coordinate along the
+    /// frame's axes, [`crate::sim`] § Moving base). The frame's angular velocity and angular
+    /// acceleration are neglected (centrifugal, Coriolis and Euler loads): for a drive carried
+    /// by another axis' table they are of the order of that table's small vibration
+    /// rotations. With a Rapier world, [`FeedDrive::set_base_motion`] also moves the frame.
+    pub fn set_base_acceleration(&mut self, a: Vector3<f64>) -> Result<(), SimError> {
+        if !a.iter().all(|x| x.is_finite()) {
+            return Err(SimError::BadLoad {
+                what: "base acceleration",
+                value: format!("{:?}", a.as_slice()),
+            });
+        }
+        self.base_accel = a;
+        Ok(())
+    }
+
+    /// Base acceleration in the drive frame (as last set).
+    #[must_use]
+    pub fn base_acceleration(&self) -> Vector3<f64> {
+        self.base_accel
+    }
+
+    /// Set a load on the table in the drive's own axes (force [N] and torque [N·m] about the
+    /// nut centre, the reference point of the `table.force.*`/`table.torque.*` channels), added
+    /// to the channels and reached at the end of the next step. See
+    /// [`FeedDrive::set_table_load`] for a load in world coordinates.
+    pub fn set_table_load_local(
         &mut self,
-        handles: &RapierHandles,
-        bodies: &mut RigidBodySet,
-        joints: &mut ImpulseJointSet,
+        force: Vector3<f64>,
+        torque: Vector3<f64>,
     ) -> Result<(), SimError> {
-        let m = self.linear.model();
-        let get = |l: &str| {
-            handles
-                .body(l)
-                .ok_or_else(|| SimError::MissingBody(l.to_string()))
-        };
-        let (motor, screw, table, base) = (
-            get(&m.motor.link)?,
-            get(&m.screw_link)?,
-            get(&m.table.link)?,
-            get(&m.base_link)?,
-        );
-        for j in handles.joints.values() {
-            joints.remove(*j, true);
+        if !force.iter().chain(torque.iter()).all(|x| x.is_finite()) {
+            return Err(SimError::BadLoad {
+                what: "table load",
+                value: format!("{:?} {:?}", force.as_slice(), torque.as_slice()),
+            });
         }
-        let iso = |h: RigidBodyHandle, bodies: &RigidBodySet| {
-            let p = bodies[h].position();
-            let (t, r) = (p.translation, p.rotation);
-            Isometry3::from_parts(
-                Translation3::new(t.x, t.y, t.z),
-                UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r.w, r.x, r.y, r.z)),
-            )
-        };
-        let link = RapierLink {
-            motor,
-            screw,
-            table,
-            motor0: iso(motor, bodies),
-            screw0: iso(screw, bodies),
-            table0: iso(table, bodies),
-            frame_rotation: iso(base, bodies).rotation,
-        };
-        for h in [motor, screw, table] {
-            bodies[h].set_body_type(RigidBodyType::KinematicPositionBased, true);
-        }
-        self.rapier = Some(link);
-        self.sync_to_rapier(bodies);
+        self.table_load = Vector6::new(force.x, force.y, force.z, torque.x, torque.y, torque.z);
         Ok(())
     }
 
-    /// Set the kinematic targets of the drive's Rapier bodies to the current state (call after
-    /// [`FeedDrive::step`] and before the pipeline step).
-    pub fn sync_to_rapier(&self, bodies: &mut RigidBodySet) {
-        let Some(l) = &self.rapier else { return };
-        let c = self.sys.coords;
-        let phys = &self.sys.t * &self.q;
-        let fr = l.frame_rotation;
-        let about_x =
-            |angle: f64| UnitQuaternion::from_axis_angle(&(fr * Vector3::x_axis()), angle);
-        let motor = Isometry3::from_parts(
-            l.motor0.translation,
-            about_x(phys[c.motor()]) * l.motor0.rotation,
-        );
-        let s_theta = phys[c.screw(0, 3)];
-        let screw =
-            Isometry3::from_parts(l.screw0.translation, about_x(s_theta) * l.screw0.rotation);
-        let t = fr * Vector3::new(phys[c.table(0)], phys[c.table(1)], phys[c.table(2)]);
-        let psi = fr * Vector3::new(phys[c.table(3)], phys[c.table(4)], phys[c.table(5)]);
-        let table = Isometry3::from_parts(
-            Translation3::from(l.table0.translation.vector + t),
-            UnitQuaternion::from_scaled_axis(psi) * l.table0.rotation,
-        );
-        for (h, p) in [(l.motor, motor), (l.screw, screw), (l.table, table)] {
-            if let Some(b) = bodies.get_mut(h) {
-                b.set_next_kinematic_position(pose_to_rapier(&p));
+    /// The drive's rigid-body mass about its frame origin (the thrust bearing on the screw
+    /// axis), in the drive's axes, with the table where it is now: screw, table (with payload)
+    /// and the rotor's polar inertia — the masses the model integrates (`rᵀ M r`).
+    #[must_use]
+    pub fn rigid_mass(&self) -> MassProperties {
+        let m66 = self.rigid.m66(self.table_position());
+        let m = m66[(0, 0)];
+        // block (1,0) = m [c]×
+        let c = Vector3::new(m66[(5, 1)], m66[(3, 2)], m66[(4, 0)]) / m;
+        let cx = Matrix3::new(0.0, -c.z, c.y, c.z, 0.0, -c.x, -c.y, c.x, 0.0);
+        let i_o: Matrix3<f64> = m66.fixed_view::<3, 3>(3, 3).into_owned();
+        MassProperties {
+            mass: m,
+            com: c,
+            inertia: i_o + cx * cx * m,
+        }
+    }
+
+    /// The load the drive exerts on its frame (bed) now, in the drive's axes, about the frame
+    /// origin: from the momentum balance of the moving parts,
+    /// `F = −Rᵀ M (T q̈ + r a_base) + Rᵀ f_ext`, where `f_ext` holds the loads from outside the
+    /// drive (table and screw channels, table loads, contacts) but not the motor torque, whose
+    /// reaction acts on the frame through the stator (it is subtracted). `R`: translations and
+    /// rotations of the moving parts about the frame origin ([`crate::sim`] § Moving base).
+    #[must_use]
+    pub fn base_reaction_local(&self) -> (Vector3<f64>, Vector3<f64>) {
+        let x = self.table_position();
+        let mr6 = self.rigid.mr6(x);
+        let mut g = Vector6::zeros();
+        for j in 0..6 {
+            g[j] = mr6.column(j).dot(&self.a);
+        }
+        let m66 = self.rigid.m66(x);
+        g += m66.fixed_view::<6, 3>(0, 0) * self.base_accel;
+        let mut ext = Vector6::zeros();
+        for inp in self.inputs.values() {
+            if inp.ch.body == "motor" {
+                continue;
+            }
+            for &(i, c) in &inp.phys {
+                ext += self.rigid.row6(i, x) * (c * inp.value);
             }
         }
+        let rt = super::rigid::table_r6(x);
+        ext += rt.transpose() * (self.table_load + self.contact_load);
+        let f = ext - g;
+        (
+            f.fixed_rows::<3>(0).into_owned(),
+            f.fixed_rows::<3>(3).into_owned(),
+        )
+    }
+
+    /// [`FeedDrive::base_reaction_local`] from the other side: the sum of the forces of every
+    /// element that connects a moving part to the frame (bearings, guideway, rotor damper),
+    /// `F = Σ_e (B_e r)ᵀ f_e(d, ḋ)`, minus the motor torque (the stator's reaction), with the
+    /// element kinematics at the basis position. Equal to the momentum form up to the table's
+    /// travel since the last basis (its moment arm) — a check of the bookkeeping.
+    pub fn base_reaction_from_elements(&self) -> Result<(Vector3<f64>, Vector3<f64>), SimError> {
+        let (r6, x_s) = self.rigid.r6_at_basis();
+        let ctx = Context {
+            coords: self.sys.coords,
+            mesh: self.linear.mesh(),
+            x_t: x_s,
+        };
+        let mut f = Vector6::zeros();
+        for (i, e) in self.linear.elements().iter().enumerate() {
+            let rows = e
+                .kinematics(&ctx)
+                .map_err(|e| SimError::Linear(LinearError::Screw(e)))?;
+            let b = &self.sys.element_b[i];
+            let d = b * &self.q;
+            let dv = b * &self.v;
+            let fe = e.force(d.as_slice(), dv.as_slice());
+            for (row, fl) in rows.iter().zip(&fe) {
+                for &(k, c) in row {
+                    for j in 0..6 {
+                        f[j] += c * r6[(k, j)] * fl;
+                    }
+                }
+            }
+        }
+        // the screw's own elastic forces are internal: a rigid motion does not strain it
+        if let Some(inp) = self.inputs.get("motor.torque") {
+            f[3] -= inp.value;
+        }
+        Ok((
+            f.fixed_rows::<3>(0).into_owned(),
+            f.fixed_rows::<3>(3).into_owned(),
+        ))
+    }
+
+    /// The table's absolute acceleration in the drive's axes (translation at the nut centre
+    /// and angular): relative acceleration plus the base acceleration.
+    #[must_use]
+    pub fn table_acceleration_local(&self) -> Vector6<f64> {
+        let mut a6 = Vector6::zeros();
+        for (i, a) in a6.iter_mut().enumerate() {
+            *a = self.rigid.t_table.row(i).dot(&self.a.transpose());
+        }
+        a6 + Vector6::new(
+            self.base_accel.x,
+            self.base_accel.y,
+            self.base_accel.z,
+            0.0,
+            0.0,
+            0.0,
+        )
+    }
+
+    /// A load given in world coordinates as the drive sees it: force and torque about the nut
+    /// centre in the drive's axes.
+    pub(super) fn wrench_to_local(&self, w: &Wrench) -> Vector6<f64> {
+        let frame = self.frame();
+        let nut =
+            frame * nalgebra::Point3::new(self.x0 + self.table6[0], self.table6[1], self.table6[2]);
+        let at = w.about(nut.coords);
+        let inv = frame.rotation.inverse();
+        let f = inv * at.force;
+        let t = inv * at.torque;
+        Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
     }
 }

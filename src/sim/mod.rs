@@ -38,10 +38,16 @@
 //! assert!((e.kinetic + e.potential + e.dissipated - e.input_work).abs() < 1e-9 * e.input_work);
 //! ```
 
+mod contact;
 mod drive;
+mod embed;
 mod newmark;
+mod rigid;
 mod world;
+mod wrench;
 
 pub use drive::{EnergyReport, FeedDrive, SimError, SimOptions};
+pub use embed::BaseMotion;
 pub use newmark::Newmark;
 pub use world::RapierWorld;
+pub use wrench::Wrench;

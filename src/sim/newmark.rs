@@ -48,4 +48,10 @@ impl Newmark {
             .solve(r)
             .unwrap_or_else(|| DVector::from_element(r.len(), f64::NAN))
     }
+
+    /// Solve the iteration matrix for a residual in place; false if the solve failed.
+    #[must_use]
+    pub fn solve_in_place(&self, r: &mut DVector<f64>) -> bool {
+        self.lu.solve_mut(r)
+    }
 }

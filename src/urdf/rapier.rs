@@ -53,6 +53,22 @@ pub fn pose_to_rapier(iso: &Isometry3<f64>) -> Pose {
     )
 }
 
+/// Rapier pose → nalgebra isometry.
+#[must_use]
+pub fn pose_from_rapier(p: &Pose) -> Isometry3<f64> {
+    let (t, r) = (p.translation, p.rotation);
+    Isometry3::from_parts(
+        nalgebra::Translation3::new(t.x, t.y, t.z),
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r.w, r.x, r.y, r.z)),
+    )
+}
+
+/// Rapier (glam) vector → nalgebra vector.
+#[must_use]
+pub fn vec_from_rapier(v: &Vector) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
 /// Options of the Rapier builder ([`UrdfDrive::insert_into_rapier_with`]).
 #[derive(Debug, Clone, Copy)]
 pub struct RapierOptions {
