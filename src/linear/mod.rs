@@ -21,7 +21,9 @@ mod frf;
 mod modes;
 mod sweep;
 
-pub use assembly::{LinearDrive, LinearError, LinearOptions, LinearSystem, ScrewBasisKind};
+pub use assembly::{
+    rigid_mass_matrix, LinearDrive, LinearError, LinearOptions, LinearSystem, ScrewBasisKind,
+};
 pub use channels::{Channel, ChannelError, Quantity};
 pub use elastic_lag::ElasticLag;
 pub use modes::{ModalAnalysis, Mode, DIRECTIONS};

@@ -38,14 +38,20 @@
 //! assert!((e.kinetic + e.potential + e.dissipated - e.input_work).abs() < 1e-9 * e.input_work);
 //! ```
 
+mod contact;
 mod drive;
+mod embed;
 mod newmark;
 mod profile;
+mod rigid;
 mod servo;
 mod world;
+mod wrench;
 
 pub use drive::{EnergyReport, FeedDrive, SimError, SimOptions};
+pub use embed::BaseMotion;
 pub use newmark::Newmark;
 pub use profile::{MotionPoint, MoveProfile, ProfileError};
 pub use servo::{Feedback, Servo, ServoError};
 pub use world::RapierWorld;
+pub use wrench::Wrench;
