@@ -6,6 +6,7 @@
 pub mod coords;
 pub mod elements;
 pub mod excite;
+pub mod identify;
 pub mod linalg;
 pub mod linear;
 pub mod model;

@@ -1,0 +1,119 @@
+//! Options of the identification, with their defaults.
+
+use super::IdentifyError;
+
+/// How the frequency lines of each FRF are weighted in LSCF and LSFD.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Weighting {
+    /// `W = 1/rms|H|` per FRF: every line of a channel alike, every channel with the same
+    /// total weight whatever its unit. The default: measured on the three-mode case of
+    /// `tests/identify_lscf.rs` (1 % noise proportional to |H|) it gives LSCF frequencies
+    /// within 0.005 % and damping within 0.4 %.
+    #[default]
+    Uniform,
+    /// `W = 1/|H(ω_k)|` (measured |H|): relative errors. On the same data LSCF frequencies come
+    /// out up to 0.05 % and damping 1.5 % off, because the weight is computed from the noisy
+    /// value and so correlates with the noise.
+    InverseMagnitude,
+}
+
+/// Options of [`identify_position`](super::identify_position).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdentifyOptions {
+    /// Frequency band `(from, to)` \[Hz\] (default: `None`, all lines of the data).
+    pub band: Option<(f64, f64)>,
+    /// Highest LSCF model order; orders `2..=max_order` are computed (default: 40). Each
+    /// channel needs at least `max_order + 1` lines in the band.
+    pub max_order: usize,
+    /// A pole is stable if its frequency changed by less than this (relative) since the
+    /// previous order (default: 0.01).
+    pub freq_tol: f64,
+    /// … and its damping ratio by less than this (relative) (default: 0.05).
+    pub damping_tol: f64,
+    /// Largest physical damping ratio (default: 0.2).
+    pub max_damping: f64,
+    /// Stable poles of different orders within this relative distance in frequency are one
+    /// mode (default: 0.005; below the spacing of the closest modes to be told apart).
+    pub cluster_tol: f64,
+    /// A mode needs stable poles in at least this fraction of the orders (default: 0.3).
+    pub min_stable_fraction: f64,
+    /// Line weighting (default: [`Weighting::Uniform`]).
+    pub weighting: Weighting,
+    /// Refine the poles by variable-projection least squares on the pole-residue model after
+    /// LSCF (default: false). Exact when the band's modes plus the two residual terms describe
+    /// the data; with a mode just above the band (720 Hz for a 50–450 Hz band) that model is
+    /// short and the refinement moved ζ by up to 1 % on noise-free data, while the LSCF
+    /// clusters were exact to 1e-8, so it is off unless asked for.
+    pub refine: bool,
+    /// A mode shows in a channel if its peak contribution `|A|/σ` is at least this fraction
+    /// of the channel's largest `|H|` in the band (default: 0.02).
+    pub visibility_threshold: f64,
+    /// The cross-check flags a mode whose half-power or real-part damping differs from the
+    /// identified one by more than this (relative) (default: 0.1).
+    pub crosscheck_tol: f64,
+}
+
+impl Default for IdentifyOptions {
+    fn default() -> Self {
+        Self {
+            band: None,
+            max_order: 40,
+            freq_tol: 0.01,
+            damping_tol: 0.05,
+            max_damping: 0.2,
+            cluster_tol: 0.005,
+            min_stable_fraction: 0.3,
+            weighting: Weighting::default(),
+            refine: false,
+            visibility_threshold: 0.02,
+            crosscheck_tol: 0.1,
+        }
+    }
+}
+
+impl IdentifyOptions {
+    /// Check the ranges of every option.
+    pub fn validate(&self) -> Result<(), IdentifyError> {
+        let bad = |name: &'static str, value: String, expected: &str| {
+            Err(IdentifyError::InvalidOption {
+                name,
+                value,
+                expected: expected.into(),
+            })
+        };
+        if let Some((a, b)) = self.band {
+            if !(a.is_finite() && b.is_finite() && a >= 0.0 && b > a) {
+                return bad("band", format!("{a}..{b} Hz"), "0 ≤ from < to, finite [Hz]");
+            }
+        }
+        if !(2..=200).contains(&self.max_order) {
+            return bad("max_order", self.max_order.to_string(), "an order in 2..=200");
+        }
+        for (name, v) in [
+            ("freq_tol", self.freq_tol),
+            ("damping_tol", self.damping_tol),
+            ("cluster_tol", self.cluster_tol),
+            ("visibility_threshold", self.visibility_threshold),
+            ("crosscheck_tol", self.crosscheck_tol),
+        ] {
+            if !(v > 0.0 && v < 1.0) {
+                return bad(name, v.to_string(), "a fraction in (0, 1)");
+            }
+        }
+        if !(self.max_damping > 0.0 && self.max_damping < 1.0) {
+            return bad(
+                "max_damping",
+                self.max_damping.to_string(),
+                "a damping ratio in (0, 1)",
+            );
+        }
+        if !(self.min_stable_fraction > 0.0 && self.min_stable_fraction <= 1.0) {
+            return bad(
+                "min_stable_fraction",
+                self.min_stable_fraction.to_string(),
+                "a fraction in (0, 1]",
+            );
+        }
+        Ok(())
+    }
+}
