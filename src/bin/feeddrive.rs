@@ -3,6 +3,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use feeddrive::identify;
 use feeddrive::linear::{frequency_lines, Channel, LinearDrive, LinearOptions, ScrewBasisKind};
 use feeddrive::report::{self, BodeSeries};
 use feeddrive::urdf::{self, UrdfOptions};
@@ -78,6 +79,27 @@ enum Cmd {
         /// Also write a Bode plot (SVG) to this file.
         #[arg(long)]
         plot: Option<PathBuf>,
+    },
+    /// Identify modes (frequency, damping, participation) from measured FRFs (LSCF with a
+    /// stabilisation diagram, LSFD residues, half-power and paper-000 damping cross-checks).
+    Identify {
+        /// FRF CSV (position_m,input,output,freq_hz,re,im); positions and channels are read
+        /// from the data.
+        #[arg(long)]
+        measured: PathBuf,
+        /// Band start [Hz] (default: the lowest line).
+        #[arg(long)]
+        from_hz: Option<f64>,
+        /// Band end [Hz] (default: the highest line).
+        #[arg(long)]
+        to_hz: Option<f64>,
+        /// Highest LSCF model order.
+        #[arg(long, default_value_t = 40)]
+        max_order: usize,
+        /// Write modal_table.csv, identify.json and one stabilisation diagram (SVG) per
+        /// position here.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -166,6 +188,43 @@ fn run(cli: Cli) -> Result<()> {
                     .collect();
                 report::bode_svg(&p, &format!("{output} / {input}"), "SI", &series)?;
                 eprintln!("wrote {}", p.display());
+            }
+        }
+        Cmd::Identify {
+            measured,
+            from_hz,
+            to_hz,
+            max_order,
+            out,
+        } => {
+            let band = match (from_hz, to_hz) {
+                (None, None) => None,
+                (a, b) => Some((a.unwrap_or(0.0), b.unwrap_or(f64::MAX))),
+            };
+            let opts = identify::IdentifyOptions {
+                band,
+                max_order,
+                ..Default::default()
+            };
+            let rows = report::read_frf_csv(&measured)?;
+            let data = identify::group_frf_rows(&rows)
+                .with_context(|| format!("{}", measured.display()))?;
+            let results = data
+                .iter()
+                .map(|p| identify::identify_position(p, &opts))
+                .collect::<Result<Vec<_>, _>>()
+                .with_context(|| format!("{}", measured.display()))?;
+            print!("{}", identify::modal_results_table(&results));
+            if let Some(dir) = out {
+                let table = identify::modal_table_csv(&identify::modal_table_rows(&results));
+                report::write_atomic(&dir.join("modal_table.csv"), table.as_bytes())?;
+                let json = serde_json::to_string_pretty(&results)?;
+                report::write_atomic(&dir.join("identify.json"), json.as_bytes())?;
+                for (r, d) in results.iter().zip(&data) {
+                    let name = format!("stabilisation_{:.1}mm.svg", r.position_m * 1e3);
+                    identify::stabilisation_svg(&dir.join(name), r, d)?;
+                }
+                eprintln!("wrote {}", dir.display());
             }
         }
     }

@@ -64,7 +64,7 @@ pub struct ChannelFit {
 pub struct PositionModal {
     /// Table position [m].
     pub position_m: f64,
-    /// Band used [Hz].
+    /// Band used [Hz]: the lowest and highest line inside the requested band.
     pub band_hz: (f64, f64),
     /// Identified modes, ascending frequency.
     pub modes: Vec<IdentifiedMode>,
@@ -293,7 +293,7 @@ pub fn identify_position(
     }
     Ok(PositionModal {
         position_m: x,
-        band_hz: band,
+        band_hz: (f_bottom, f_top),
         modes,
         fit: channel_fit,
         refinement_steps,

@@ -20,7 +20,8 @@ pub enum Weighting {
 /// Options of [`identify_position`](super::identify_position).
 #[derive(Debug, Clone, PartialEq)]
 pub struct IdentifyOptions {
-    /// Frequency band `(from, to)` \[Hz\] (default: `None`, all lines of the data).
+    /// Frequency band `(from, to)` \[Hz\], `to` may be `f64::MAX` (default: `None`, all lines
+    /// of the data).
     pub band: Option<(f64, f64)>,
     /// Highest LSCF model order; orders `2..=max_order` are computed (default: 40). Each
     /// channel needs at least `max_order + 1` lines in the band.
@@ -82,8 +83,8 @@ impl IdentifyOptions {
             })
         };
         if let Some((a, b)) = self.band {
-            if !(a.is_finite() && b.is_finite() && a >= 0.0 && b > a) {
-                return bad("band", format!("{a}..{b} Hz"), "0 ≤ from < to, finite [Hz]");
+            if !(a.is_finite() && !b.is_nan() && a >= 0.0 && b > a) {
+                return bad("band", format!("{a}..{b} Hz"), "0 ≤ from < to [Hz]");
             }
         }
         if !(2..=200).contains(&self.max_order) {
