@@ -1,6 +1,6 @@
 //! Identification at the size of a real modal test (issue 4): 5 table positions × 3 channel
-//! pairs × 2981 lines (10–1500 Hz at 0.5 Hz), 12 modes of 1–3 % damping with 1 % noise,
-//! LSCF orders 2..=60.
+//! pairs × 2981 lines (10–1500 Hz at 0.5 Hz), 12 modes of 1–3 % damping with 1 % noise
+//! (nine of them absent from one of the three channels), LSCF orders 2..=60.
 //!
 //! * `identify one position` and `identify 5 positions`: the whole pipeline (LSCF over the
 //!   orders, stabilisation, clustering, LSFD, cross-checks).
@@ -17,10 +17,12 @@ use std::hint::black_box;
 
 fn position(x: f64, seed: u64) -> (PositionFrfs, Vec<f64>) {
     let f: Vec<f64> = (0..2981).map(|k| 10.0 + 0.5 * k as f64).collect();
-    let fr: Vec<f64> = [95.0, 160.0, 240.0, 310.0, 420.0, 515.0, 640.0, 760.0, 880.0, 1010.0, 1190.0, 1370.0]
-        .iter()
-        .map(|f| f * (1.0 + 0.1 * x))
-        .collect();
+    let fr: Vec<f64> = [
+        95.0, 160.0, 240.0, 310.0, 420.0, 515.0, 640.0, 760.0, 880.0, 1010.0, 1190.0, 1370.0,
+    ]
+    .iter()
+    .map(|f| f * (1.0 + 0.1 * x))
+    .collect();
     let mut rng = SplitMix64::new(seed);
     let channels = (0..3)
         .map(|p| {
@@ -33,9 +35,13 @@ fn position(x: f64, seed: u64) -> (PositionFrfs, Vec<f64>) {
                         .enumerate()
                         .map(|(r, &f_r)| {
                             let wr = TAU * f_r;
-                            let zeta = 0.01 + 0.02 * ((r * 7 + p) % 5) as f64 / 4.0;
+                            let zeta = 0.01 + 0.02 * ((r * 7) % 5) as f64 / 4.0;
                             // mode r shows in channel p unless (r + p) % 4 == 0
-                            let phi2 = if (r + p) % 4 == 0 { 0.0 } else { 1.0 + 0.3 * p as f64 };
+                            let phi2 = if (r + p) % 4 == 0 {
+                                0.0
+                            } else {
+                                1.0 + 0.3 * p as f64
+                            };
                             phi2 / Complex64::new(wr * wr - w * w, 2.0 * zeta * wr * w)
                         })
                         .sum();
@@ -51,39 +57,56 @@ fn position(x: f64, seed: u64) -> (PositionFrfs, Vec<f64>) {
             }
         })
         .collect();
-    (PositionFrfs { position_m: x, channels }, fr)
+    (
+        PositionFrfs {
+            position_m: x,
+            channels,
+        },
+        fr,
+    )
 }
 
 fn bench(c: &mut Criterion) {
-    let data: Vec<(PositionFrfs, Vec<f64>)> = (0..5).map(|i| position(0.05 + 0.075 * i as f64, i as u64)).collect();
+    let data: Vec<(PositionFrfs, Vec<f64>)> = (0..5)
+        .map(|i| position(0.05 + 0.075 * i as f64, i as u64))
+        .collect();
     let opts = IdentifyOptions {
         max_order: 60,
         ..Default::default()
     };
-    // what it finds (the damping differs per channel in this synthetic set, so only
-    // frequencies are compared)
-    for (d, fr) in &data {
-        let r = identify_position(d, &opts).unwrap();
-        let worst = fr
-            .iter()
-            .map(|f| {
-                r.modes
-                    .iter()
-                    .map(|m| (m.freq_hz / f - 1.0).abs())
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .fold(0.0, f64::max);
+    // what it finds, at the benchmarked order and at 80
+    let opts80 = IdentifyOptions {
+        max_order: 80,
+        ..Default::default()
+    };
+    for ((d, fr), o) in data.iter().flat_map(|x| [(x, &opts), (x, &opts80)]) {
+        let r = identify_position(d, o).unwrap();
+        let (mut wf, mut wz, mut found) = (0.0f64, 0.0f64, 0);
+        let mut missed = Vec::new();
+        for (k, f) in fr.iter().enumerate() {
+            let zeta = 0.01 + 0.02 * ((k * 7) % 5) as f64 / 4.0;
+            if let Some(m) = r.modes.iter().find(|m| (m.freq_hz / f - 1.0).abs() < 0.005) {
+                found += 1;
+                wf = wf.max((m.freq_hz / f - 1.0).abs());
+                wz = wz.max((m.damping_ratio / zeta - 1.0).abs());
+            } else {
+                missed.push(format!("{f:.0} Hz ζ {:.1} %", zeta * 100.0));
+            }
+        }
         eprintln!(
-            "x = {:.3} m: {} modes identified of {}, worst frequency error {:.4} %",
+            "x = {:.3} m, max order {}: {found} of {} modes identified ({} in all), worst errors: frequency {:.4} %, damping {:.2} %; missed {missed:?}",
             d.position_m,
-            r.modes.len(),
+            o.max_order,
             fr.len(),
-            worst * 100.0
+            r.modes.len(),
+            wf * 100.0,
+            wz * 100.0
         );
     }
-    c.bench_function("identify one position (3 × 2981 lines, orders 2..=60)", |b| {
-        b.iter(|| black_box(identify_position(black_box(&data[0].0), &opts).unwrap()))
-    });
+    c.bench_function(
+        "identify one position (3 × 2981 lines, orders 2..=60)",
+        |b| b.iter(|| black_box(identify_position(black_box(&data[0].0), &opts).unwrap())),
+    );
     c.bench_function("identify 5 positions", |b| {
         b.iter(|| {
             for (d, _) in &data {

@@ -46,10 +46,30 @@ fn identify_prints_and_writes_the_modal_table() {
     // the modes move with the table position, as a drive's do
     let truth = [(0.05, [130.0, 250.0, 380.0]), (0.35, [125.0, 262.0, 371.0])];
     for (x, fr) in truth {
-        let m = [(fr[0], 0.012, 1.0), (fr[1], 0.018, 0.5), (fr[2], 0.015, 0.8)];
-        rows.extend(frf_rows(x, "table.force.x", "table.disp.x", &f, &receptance(&m, &f)));
-        let m = [(fr[0], 0.012, 0.2), (fr[1], 0.018, 1.0), (fr[2], 0.015, 0.0)];
-        rows.extend(frf_rows(x, "motor.torque", "motor.angle", &f, &receptance(&m, &f)));
+        let m = [
+            (fr[0], 0.012, 1.0),
+            (fr[1], 0.018, 0.5),
+            (fr[2], 0.015, 0.8),
+        ];
+        rows.extend(frf_rows(
+            x,
+            "table.force.x",
+            "table.disp.x",
+            &f,
+            &receptance(&m, &f),
+        ));
+        let m = [
+            (fr[0], 0.012, 0.2),
+            (fr[1], 0.018, 1.0),
+            (fr[2], 0.015, 0.0),
+        ];
+        rows.extend(frf_rows(
+            x,
+            "motor.torque",
+            "motor.angle",
+            &f,
+            &receptance(&m, &f),
+        ));
     }
     let csv = d.join("frf.csv");
     std::fs::write(&csv, frf_csv(&rows)).unwrap();
@@ -61,17 +81,28 @@ fn identify_prints_and_writes_the_modal_table() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     println!("{stdout}");
     assert!(stdout.contains("table at 50.0 mm") && stdout.contains("table at 350.0 mm"));
     let table = read_modal_table(&d.join("out/modal_table.csv")).unwrap();
     assert_eq!(table.len(), 6);
     for r in &table {
-        let want = if r.position_m < 0.1 { truth[0].1 } else { truth[1].1 };
+        let want = if r.position_m < 0.1 {
+            truth[0].1
+        } else {
+            truth[1].1
+        };
         let f_true = want[r.mode as usize - 1];
         assert!((r.freq_hz / f_true - 1.0).abs() < 5e-4, "{r:?}");
         let z_true = [0.012, 0.018, 0.015][r.mode as usize - 1];
-        assert!((r.damping_ratio.unwrap() / z_true - 1.0).abs() < 0.03, "{r:?}");
+        assert!(
+            (r.damping_ratio.unwrap() / z_true - 1.0).abs() < 0.03,
+            "{r:?}"
+        );
     }
     // the third mode is absent from motor.angle: its row says so
     let json: serde_json::Value =
@@ -110,8 +141,14 @@ fn identify_bad_input_exits_2_with_a_located_message() {
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains("line 3") && e.contains("re"), "{e}");
     // too few lines for the order
-    let rows: String = (0..20).map(|k| format!("0.1,a,b,{},1,0.5\n", 10 + k)).collect();
-    std::fs::write(&csv, format!("position_m,input,output,freq_hz,re,im\n{rows}")).unwrap();
+    let rows: String = (0..20)
+        .map(|k| format!("0.1,a,b,{},1,0.5\n", 10 + k))
+        .collect();
+    std::fs::write(
+        &csv,
+        format!("position_m,input,output,freq_hz,re,im\n{rows}"),
+    )
+    .unwrap();
     let out = bin()
         .args(["identify", "--measured"])
         .arg(&csv)

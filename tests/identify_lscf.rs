@@ -151,7 +151,11 @@ fn three_modes_with_one_percent_noise_meet_the_targets() {
             assert!((hp / m.damping_ratio - 1.0).abs() < 0.1, "{m:?}");
         }
     }
-    println!("worst over 5 seeds: frequency {:.4} %, damping {:.3} %", wf * 100.0, wz * 100.0);
+    println!(
+        "worst over 5 seeds: frequency {:.4} %, damping {:.3} %",
+        wf * 100.0,
+        wz * 100.0
+    );
     assert!(wf < 5e-4, "frequency error {wf:e}");
     assert!(wz < 0.03, "damping error {wz:e}");
 }
@@ -166,7 +170,10 @@ fn noise_free_data_are_identified_exactly() {
     let data = modal_sum(&truth, 40.0, 460.0, 0.25, 0.0, 0);
     let r = identify_position(&data, &opts(band)).unwrap();
     let (ef, ez) = compare(&r, &truth, band, "noise-free");
-    println!("noise-free: frequency {ef:.1e}, damping {ez:.1e}, fit {:?}", r.fit.iter().map(|f| f.rel_error).collect::<Vec<_>>());
+    println!(
+        "noise-free: frequency {ef:.1e}, damping {ez:.1e}, fit {:?}",
+        r.fit.iter().map(|f| f.rel_error).collect::<Vec<_>>()
+    );
     assert!(ef < 1e-9 && ez < 1e-7, "{ef:e} {ez:e}");
     // the 720 Hz mode is left to the constant upper residual, which cannot follow its
     // (1 − (f/720)²)⁻¹ rise of 64 % across the band: a few 1e-3 of misfit remain
@@ -240,8 +247,7 @@ fn pure_noise_yields_no_mode() {
             .map(|p| FrfChannel {
                 input: format!("in{p}"),
                 output: format!("out{p}"),
-                h: f
-                    .iter()
+                h: f.iter()
                     .map(|_| Complex64::new(rng.next_gaussian(), rng.next_gaussian()) * 1e-6)
                     .collect(),
                 freq_hz: f.clone(),
@@ -278,7 +284,15 @@ fn bad_input_gives_typed_errors() {
     // too few lines for the order: 21 lines, order 40
     let e = identify_position(&data, &opts((100.0, 105.0))).unwrap_err();
     assert!(
-        matches!(e, IdentifyError::TooFewLines { lines: 21, order: 40, needed: 41, .. }),
+        matches!(
+            e,
+            IdentifyError::TooFewLines {
+                lines: 21,
+                order: 40,
+                needed: 41,
+                ..
+            }
+        ),
         "{e}"
     );
     // NaN in the data names channel, line and field
@@ -286,7 +300,14 @@ fn bad_input_gives_typed_errors() {
     bad.channels[1].h[17].im = f64::NAN;
     let e = identify_position(&bad, &opts((50.0, 450.0))).unwrap_err();
     assert!(
-        matches!(e, IdentifyError::NonFinite { index: 17, field: "im", .. }),
+        matches!(
+            e,
+            IdentifyError::NonFinite {
+                index: 17,
+                field: "im",
+                ..
+            }
+        ),
         "{e}"
     );
     assert!(e.to_string().contains("table.force.y→table.disp.y"), "{e}");
@@ -336,7 +357,12 @@ fn modes_of_the_default_drive_from_its_frfs() {
             .iter()
             .map(|(i, o)| {
                 let h = sys
-                    .frf(&modal, &Channel::parse(i).unwrap(), &Channel::parse(o).unwrap(), &f)
+                    .frf(
+                        &modal,
+                        &Channel::parse(i).unwrap(),
+                        &Channel::parse(o).unwrap(),
+                        &f,
+                    )
                     .unwrap()
                     .into_iter()
                     .map(|h| {
@@ -364,16 +390,26 @@ fn modes_of_the_default_drive_from_its_frfs() {
             .collect();
         println!("noise {noise}: model modes in band:");
         for m in &in_band {
-            println!("  {:.3} Hz ζ {:.3} % {}", m.freq_hz, m.damping_ratio * 100.0, m.dominant);
+            println!(
+                "  {:.3} Hz ζ {:.3} % {}",
+                m.freq_hz,
+                m.damping_ratio * 100.0,
+                m.dominant
+            );
         }
         for m in &r.modes {
             let t = in_band
                 .iter()
                 .min_by(|a, b| {
-                    (a.freq_hz - m.freq_hz).abs().total_cmp(&(b.freq_hz - m.freq_hz).abs())
+                    (a.freq_hz - m.freq_hz)
+                        .abs()
+                        .total_cmp(&(b.freq_hz - m.freq_hz).abs())
                 })
                 .unwrap();
-            let (df, dz) = (m.freq_hz / t.freq_hz - 1.0, m.damping_ratio / t.damping_ratio - 1.0);
+            let (df, dz) = (
+                m.freq_hz / t.freq_hz - 1.0,
+                m.damping_ratio / t.damping_ratio - 1.0,
+            );
             println!(
                 "  identified {:.3} Hz ζ {:.3} % (model {:.3} Hz {}): f {:+.4} %, ζ {:+.3} %, shows {:?}",
                 m.freq_hz,
@@ -394,7 +430,9 @@ fn modes_of_the_default_drive_from_its_frfs() {
                 .sum::<f64>();
             if share > 0.3 {
                 assert!(
-                    r.modes.iter().any(|m| (m.freq_hz / t.freq_hz - 1.0).abs() < 5e-4),
+                    r.modes
+                        .iter()
+                        .any(|m| (m.freq_hz / t.freq_hz - 1.0).abs() < 5e-4),
                     "model mode {:.2} Hz ({}) not identified",
                     t.freq_hz,
                     t.dominant

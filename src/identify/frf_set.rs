@@ -52,7 +52,12 @@ impl PositionFrfs {
             if c.freq_hz.len() != c.h.len() {
                 return Err(IdentifyError::InvalidOption {
                     name: "channel",
-                    value: format!("{} ({} lines, {} values)", c.name(), c.freq_hz.len(), c.h.len()),
+                    value: format!(
+                        "{} ({} lines, {} values)",
+                        c.name(),
+                        c.freq_hz.len(),
+                        c.h.len()
+                    ),
                     expected: "one FRF value per frequency line".into(),
                 });
             }
@@ -73,7 +78,10 @@ impl PositionFrfs {
                 } else if i > 0 && f == c.freq_hz[i - 1] {
                     Some("repeats the previous line".to_string())
                 } else if i > 0 && f < c.freq_hz[i - 1] {
-                    Some(format!("is below the previous line {} Hz", c.freq_hz[i - 1]))
+                    Some(format!(
+                        "is below the previous line {} Hz",
+                        c.freq_hz[i - 1]
+                    ))
                 } else {
                     None
                 };
@@ -199,8 +207,14 @@ mod tests {
         assert!(e.contains("repeats") && e.contains("a→b"), "{e}");
         let rows = vec![row(0.2, "a", "b", 1.0, f64::NAN)];
         let e = group_frf_rows(&rows).unwrap_err();
-        assert!(matches!(e, IdentifyError::NonFinite { field: "re", .. }), "{e}");
+        assert!(
+            matches!(e, IdentifyError::NonFinite { field: "re", .. }),
+            "{e}"
+        );
         let rows = vec![row(0.2, "a", "b", -1.0, 1.0)];
-        assert!(group_frf_rows(&rows).unwrap_err().to_string().contains("not positive"));
+        assert!(group_frf_rows(&rows)
+            .unwrap_err()
+            .to_string()
+            .contains("not positive"));
     }
 }

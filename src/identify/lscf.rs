@@ -124,10 +124,9 @@ impl Lscf {
         let mab: DVector<f64> = -m.view((0, n), (n, 1)).column(0).into_owned();
         let a = match maa.clone().cholesky() {
             Some(c) => c.solve(&mab),
-            None => maa
-                .lu()
-                .solve(&mab)
-                .ok_or_else(|| singular(format!("the LSCF reduced normal equations at order {n}")))?,
+            None => maa.lu().solve(&mab).ok_or_else(|| {
+                singular(format!("the LSCF reduced normal equations at order {n}"))
+            })?,
         };
         if a.iter().any(|v| !v.is_finite()) {
             return Err(singular(format!(
@@ -168,7 +167,9 @@ pub(crate) fn companion_roots(alpha: &[f64]) -> Option<Vec<Complex64>> {
     }
     let ev = c.eigenvalues().ok()?;
     let out: Vec<Complex64> = ev.into_iter().map(|z| Complex64::new(z.re, z.im)).collect();
-    out.iter().all(|z| z.re.is_finite() && z.im.is_finite()).then_some(out)
+    out.iter()
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+        .then_some(out)
 }
 
 /// Natural frequency `|s|/2π` \[Hz\] of a pole.
@@ -218,7 +219,9 @@ mod tests {
         let f_max = 400.0;
         let dt = 1.0 / (2.0 * f_max);
         let z = (s * dt).exp();
-        let omega: Vec<f64> = (40..1600).map(|k| k as f64 * 0.25 * std::f64::consts::TAU).collect();
+        let omega: Vec<f64> = (40..1600)
+            .map(|k| k as f64 * 0.25 * std::f64::consts::TAU)
+            .collect();
         let h: Vec<Complex64> = omega
             .iter()
             .map(|&om| {

@@ -63,7 +63,7 @@ fn basis(poles: &[Complex64], order: u8, j: usize, om: f64) -> Complex64 {
     if j < 2 * m {
         let s = poles[j / 2];
         let (g, gc) = ((x - s).inv(), (x - s.conj()).inv());
-        if j % 2 == 0 {
+        if j.is_multiple_of(2) {
             g + gc
         } else {
             Complex64::i() * (g - gc)
@@ -122,12 +122,18 @@ fn fit_one(frf: &BandFrf, poles: &[Complex64]) -> Option<Single> {
             v -= r[(i, j)] * c[j];
         }
         let d = r[(i, i)];
-        c[i] = if d.abs() > 1e-14 * r[(0, 0)].abs() { v / d } else { 0.0 };
+        c[i] = if d.abs() > 1e-14 * r[(0, 0)].abs() {
+            v / d
+        } else {
+            0.0
+        };
     }
     let proj = &q * &qtb;
     let resid: Vec<f64> = (0..2 * nf).map(|i| b[(i, 0)] - proj[(i, 0)]).collect();
     let coef: Vec<f64> = c.iter().zip(&scale).map(|(c, s)| c * s).collect();
-    coef.iter().all(|v| v.is_finite()).then_some(Single { coef, resid, q })
+    coef.iter()
+        .all(|v| v.is_finite())
+        .then_some(Single { coef, resid, q })
 }
 
 /// LSFD: residues and residual terms of every FRF for the poles `poles` (upper half-plane).
@@ -141,8 +147,11 @@ pub(crate) fn lsfd(frfs: &[BandFrf], poles: &[Complex64]) -> Option<LsfdFit> {
     let m = poles.len();
     for f in frfs {
         let s = fit_one(f, poles)?;
-        out.residues
-            .push((0..m).map(|r| Complex64::new(s.coef[2 * r], s.coef[2 * r + 1])).collect());
+        out.residues.push(
+            (0..m)
+                .map(|r| Complex64::new(s.coef[2 * r], s.coef[2 * r + 1]))
+                .collect(),
+        );
         out.upper.push(s.coef[2 * m]);
         out.lower.push(s.coef[2 * m + 1]);
         out.cost += s.resid.iter().map(|v| v * v).sum::<f64>();
@@ -258,7 +267,10 @@ pub(crate) fn refine(
                     Complex64::new(-sigma, wd)
                 })
                 .collect();
-            if trial.iter().any(|p| !(p.re < 0.0 && p.im > 0.0 && p.norm() < omega_max)) {
+            if trial
+                .iter()
+                .any(|p| !(p.re < 0.0 && p.im > 0.0 && p.norm() < omega_max))
+            {
                 lambda *= 10.0;
                 continue;
             }

@@ -61,7 +61,9 @@ mod stabilisation;
 pub use crosscheck::{DampingCheck, RealPartExtrema};
 pub use error::IdentifyError;
 pub use frf_set::{group_frf_rows, FrfChannel, PositionFrfs};
-pub use modal::{identify_position, ChannelFit, ChannelParticipation, IdentifiedMode, PositionModal};
+pub use modal::{
+    identify_position, ChannelFit, ChannelParticipation, IdentifiedMode, PositionModal,
+};
 pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, ModalTableRow};
 pub use options::{IdentifyOptions, Weighting};
 pub use plot::stabilisation_svg;

@@ -20,7 +20,9 @@ pub struct ChannelParticipation {
     pub residue_abs: f64,
     /// Phase of the residue [rad].
     pub residue_phase: f64,
-    /// The mode's peak contribution `|A|/σ` over the channel's largest `|H|` in the band.
+    /// The mode's peak contribution `|A|/σ` over the channel's largest `|H|` near the mode
+    /// (within ±3 half-power bandwidths, not past the midpoint to a neighbouring mode):
+    /// about 1 where the mode dominates the channel, about 0 where it does not show.
     pub visibility: f64,
     /// `visibility ≥` the threshold of the options.
     pub shows: bool,
@@ -102,7 +104,13 @@ fn band_frfs(
             Weighting::Uniform => vec![1.0 / rms; h.len()],
             Weighting::InverseMagnitude => h
                 .iter()
-                .map(|z| 1.0 / if z.norm() > 1e-12 * rms { z.norm() } else { rms })
+                .map(|z| {
+                    1.0 / if z.norm() > 1e-12 * rms {
+                        z.norm()
+                    } else {
+                        rms
+                    }
+                })
                 .collect(),
         };
         out.push(BandFrf {
@@ -153,7 +161,12 @@ pub fn identify_position(
         });
     }
     let needed = opts.max_order + 1;
-    if let Some(short) = frfs.iter().map(|f| f.omega.len()).min().filter(|&n| n < needed) {
+    if let Some(short) = frfs
+        .iter()
+        .map(|f| f.omega.len())
+        .min()
+        .filter(|&n| n < needed)
+    {
         return Err(IdentifyError::TooFewLines {
             position_m: x,
             lines: short,
@@ -221,10 +234,6 @@ pub fn identify_position(
             rel_error: rel_error(&synth[o], &f.h),
         })
         .collect();
-    let peak: Vec<f64> = frfs
-        .iter()
-        .map(|f| f.h.iter().map(|z| z.norm()).fold(0.0, f64::max))
-        .collect();
     // ascending frequency (refinement may, rarely, swap two neighbours)
     let mut perm: Vec<usize> = (0..poles.len()).collect();
     perm.sort_by(|&a, &b| pole_freq_hz(poles[a]).total_cmp(&pole_freq_hz(poles[b])));
@@ -233,10 +242,32 @@ pub fn identify_position(
         let s = poles[r];
         let (f_n, zeta) = (pole_freq_hz(s), pole_damping(s));
         let sigma = -s.re;
+        // window: ±3 half-power bandwidths, not past the midpoint to a neighbouring mode
+        let bw = 2.0 * zeta * f_n;
+        let mut window = ((f_n - 3.0 * bw).max(band.0), (f_n + 3.0 * bw).min(band.1));
+        if rank > 0 {
+            window.0 = window
+                .0
+                .max(0.5 * (pole_freq_hz(poles[perm[rank - 1]]) + f_n));
+        }
+        if rank + 1 < perm.len() {
+            window.1 = window
+                .1
+                .min(0.5 * (pole_freq_hz(poles[perm[rank + 1]]) + f_n));
+        }
         let channels: Vec<ChannelParticipation> = (0..frfs.len())
             .map(|o| {
                 let a = fit.residues[o][r];
-                let vis = a.norm() / sigma / peak[o].max(1e-300);
+                // the largest |H| of this channel near the mode (its window)
+                let f = &frfs[o];
+                let local = f
+                    .omega
+                    .iter()
+                    .zip(&f.h)
+                    .filter(|(om, _)| (window.0..=window.1).contains(&(**om / TAU)))
+                    .map(|(_, z)| z.norm())
+                    .fold(0.0, f64::max);
+                let vis = a.norm() / sigma / local.max(1e-300);
                 ChannelParticipation {
                     channel: names[o].clone(),
                     residue_abs: a.norm(),
@@ -252,15 +283,6 @@ pub fn identify_position(
         let best = (0..channels.len())
             .max_by(|&a, &b| channels[a].visibility.total_cmp(&channels[b].visibility))
             .expect("at least one channel");
-        // window: ±3 half-power bandwidths, not past the midpoint to a neighbouring mode
-        let bw = 2.0 * zeta * f_n;
-        let mut window = ((f_n - 3.0 * bw).max(band.0), (f_n + 3.0 * bw).min(band.1));
-        if rank > 0 {
-            window.0 = window.0.max(0.5 * (pole_freq_hz(poles[perm[rank - 1]]) + f_n));
-        }
-        if rank + 1 < perm.len() {
-            window.1 = window.1.min(0.5 * (pole_freq_hz(poles[perm[rank + 1]]) + f_n));
-        }
         let f = &frfs[best];
         let idx: Vec<usize> = (0..f.omega.len())
             .filter(|&k| {

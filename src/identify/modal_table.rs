@@ -53,15 +53,14 @@ pub fn read_modal_table(path: &Path) -> Result<Vec<ModalTableRow>, IdentifyError
         let line = i + 2;
         let rec = rec.map_err(|e| file_err(format!("line {line}: {e}")))?;
         let field = |c: usize| rec.get(c).unwrap_or("").to_string();
-        let bad = |field: &'static str, value: String, expected: &str| {
-            IdentifyError::ModalTableField {
+        let bad =
+            |field: &'static str, value: String, expected: &str| IdentifyError::ModalTableField {
                 file: path.to_path_buf(),
                 line,
                 field,
                 value,
                 expected: expected.into(),
-            }
-        };
+            };
         let num = |name: &'static str, c: usize, ok: &dyn Fn(f64) -> bool, expected: &str| {
             let v = field(c);
             v.parse::<f64>()
@@ -69,7 +68,12 @@ pub fn read_modal_table(path: &Path) -> Result<Vec<ModalTableRow>, IdentifyError
                 .filter(|x| x.is_finite() && ok(*x))
                 .ok_or_else(|| bad(name, v.clone(), expected))
         };
-        let position_m = num("position_m", c_pos, &|_| true, "a finite table position [m]")?;
+        let position_m = num(
+            "position_m",
+            c_pos,
+            &|_| true,
+            "a finite table position [m]",
+        )?;
         let mode_s = field(c_mode);
         let mode = mode_s
             .parse::<u32>()
@@ -172,18 +176,39 @@ mod tests {
 
     #[test]
     fn errors_name_line_field_and_expectation() {
-        let p = write("bad.csv", "position_m,mode,freq_hz,damping_ratio\n0.05,1,122,0.01\n0.05,2,-3,\n");
+        let p = write(
+            "bad.csv",
+            "position_m,mode,freq_hz,damping_ratio\n0.05,1,122,0.01\n0.05,2,-3,\n",
+        );
         let e = read_modal_table(&p).unwrap_err().to_string();
-        assert!(e.contains(":3:") && e.contains("freq_hz") && e.contains("-3") && e.contains("positive"), "{e}");
-        let p = write("pct.csv", "position_m,mode,freq_hz,damping_ratio\n0.05,1,122,1.5\n");
+        assert!(
+            e.contains(":3:")
+                && e.contains("freq_hz")
+                && e.contains("-3")
+                && e.contains("positive"),
+            "{e}"
+        );
+        let p = write(
+            "pct.csv",
+            "position_m,mode,freq_hz,damping_ratio\n0.05,1,122,1.5\n",
+        );
         let e = read_modal_table(&p).unwrap_err().to_string();
-        assert!(e.contains("damping_ratio") && e.contains("not percent"), "{e}");
+        assert!(
+            e.contains("damping_ratio") && e.contains("not percent"),
+            "{e}"
+        );
         let p = write("mode.csv", "position_m,mode,freq_hz\n0.05,first,122\n");
-        assert!(read_modal_table(&p).unwrap_err().to_string().contains("mode"));
+        assert!(read_modal_table(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("mode"));
         let p = write("hdr.csv", "x,mode,freq_hz\n0.05,1,122\n");
         let e = read_modal_table(&p).unwrap_err().to_string();
         assert!(e.contains("position_m") && e.contains("header"), "{e}");
         let p = write("nan.csv", "position_m,mode,freq_hz\nNaN,1,122\n");
-        assert!(read_modal_table(&p).unwrap_err().to_string().contains("position_m"));
+        assert!(read_modal_table(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("position_m"));
     }
 }

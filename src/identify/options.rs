@@ -47,7 +47,7 @@ pub struct IdentifyOptions {
     /// clusters were exact to 1e-8, so it is off unless asked for.
     pub refine: bool,
     /// A mode shows in a channel if its peak contribution `|A|/σ` is at least this fraction
-    /// of the channel's largest `|H|` in the band (default: 0.02).
+    /// of the channel's largest `|H|` near the mode (default: 0.05).
     pub visibility_threshold: f64,
     /// The cross-check flags a mode whose half-power or real-part damping differs from the
     /// identified one by more than this (relative) (default: 0.1).
@@ -66,7 +66,7 @@ impl Default for IdentifyOptions {
             min_stable_fraction: 0.3,
             weighting: Weighting::default(),
             refine: false,
-            visibility_threshold: 0.02,
+            visibility_threshold: 0.05,
             crosscheck_tol: 0.1,
         }
     }
@@ -88,7 +88,11 @@ impl IdentifyOptions {
             }
         }
         if !(2..=200).contains(&self.max_order) {
-            return bad("max_order", self.max_order.to_string(), "an order in 2..=200");
+            return bad(
+                "max_order",
+                self.max_order.to_string(),
+                "an order in 2..=200",
+            );
         }
         for (name, v) in [
             ("freq_tol", self.freq_tol),

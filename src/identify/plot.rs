@@ -65,8 +65,11 @@ pub fn stabilisation_svg(
             let scaled = pts
                 .iter()
                 .map(|&(f, v)| (f, 1.0 + (v - lo) / (hi - lo) * n_max));
-            ch.draw_series(LineSeries::new(scaled, RGBColor(170, 170, 170).stroke_width(1)))
-                .map_err(|e| perr(path, e))?;
+            ch.draw_series(LineSeries::new(
+                scaled,
+                RGBColor(170, 170, 170).stroke_width(1),
+            ))
+            .map_err(|e| perr(path, e))?;
         }
         for m in &result.modes {
             ch.draw_series(LineSeries::new(
