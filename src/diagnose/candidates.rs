@@ -167,9 +167,9 @@ pub fn candidates(baseline: &DriveModel) -> Vec<Candidate> {
         let p = match e {
             Effect::PayloadMass => Param {
                 name: "payload mass [kg]".into(),
-                lo: 0.0,
+                lo: 0.01 * baseline.table.mass.mass,
                 hi: 10.0 * baseline.table.mass.mass,
-                scale: Scale::Linear,
+                scale: Scale::Log,
             },
             Effect::NutPreload => Param {
                 name: "preload per nut [N]".into(),

@@ -88,8 +88,8 @@ pub struct ModelMode {
     pub dominant: String,
     /// Kinetic-energy share per body part.
     pub parts: BTreeMap<String, f64>,
-    /// Relative visibility per channel pair `in→out` (peak over the strongest model peak of
-    /// that pair in the band).
+    /// Visibility per channel pair `in→out`: the mode's own term at its resonance over the
+    /// whole FRF there (1: the mode makes the response; ≪ 1: hidden by other modes).
     pub visibility: BTreeMap<String, f64>,
 }
 
@@ -125,18 +125,15 @@ pub fn model_modes(
             let sys = lin.at(x)?;
             let a = sys.modes_below(band.1 * 1.3)?;
             let mut vis: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); a.modes.len()];
+            // visibility: the mode's own term at its resonance over the whole FRF there (a
+            // mode that makes up most of the response at its frequency shows as a peak,
+            // whatever the level of the FRF elsewhere in the band)
+            let fd: Vec<f64> = a.modes.iter().map(|m| m.damped_freq_hz.max(1e-3)).collect();
             for (key, i, o) in &parsed {
                 let peaks = sys.mode_peaks(&a, i, o)?;
-                let max = a
-                    .modes
-                    .iter()
-                    .zip(&peaks)
-                    .filter(|(m, _)| m.freq_hz >= band.0 && m.freq_hz <= band.1)
-                    .map(|(_, p)| *p)
-                    .fold(0.0, f64::max)
-                    .max(1e-300);
-                for (v, p) in vis.iter_mut().zip(&peaks) {
-                    v.insert(key.clone(), p / max);
+                let h = sys.frf(&a, i, o, &fd)?;
+                for ((v, p), h) in vis.iter_mut().zip(&peaks).zip(&h) {
+                    v.insert(key.clone(), (p / h.norm().max(1e-300)).min(1.0));
                 }
             }
             Ok(a.modes

@@ -83,29 +83,52 @@ pub fn read_modal_table(path: &Path) -> Result<MeasuredModes, ReportError> {
     let mut seen = BTreeMap::new();
     for (i, rec) in r.deserialize::<Row>().enumerate() {
         let line = i + 2;
-        let row = rec.map_err(|e| err(line, format!("{e}; expected position_m,mode,freq_hz[,damping_ratio]")))?;
+        let row = rec.map_err(|e| {
+            err(
+                line,
+                format!("{e}; expected position_m,mode,freq_hz[,damping_ratio]"),
+            )
+        })?;
         if !(row.position_m.is_finite()) {
-            return Err(err(line, format!("position_m = {} is not finite", row.position_m)));
+            return Err(err(
+                line,
+                format!("position_m = {} is not finite", row.position_m),
+            ));
         }
         if !(row.freq_hz.is_finite() && row.freq_hz > 0.0) {
-            return Err(err(line, format!("freq_hz = {}: expected a finite frequency > 0", row.freq_hz)));
+            return Err(err(
+                line,
+                format!("freq_hz = {}: expected a finite frequency > 0", row.freq_hz),
+            ));
         }
         if row.mode == 0 {
             return Err(err(line, "mode = 0: modes are numbered from 1".into()));
         }
         if let Some(z) = row.damping_ratio {
             if !(z.is_finite() && (0.0..1.0).contains(&z)) {
-                return Err(err(line, format!("damping_ratio = {z}: expected 0 ≤ ζ < 1 (a ratio, not a percentage)")));
+                return Err(err(
+                    line,
+                    format!("damping_ratio = {z}: expected 0 ≤ ζ < 1 (a ratio, not a percentage)"),
+                ));
             }
         }
         if let Some(s) = row.freq_rel_sigma {
             if !(s.is_finite() && s >= 0.0) {
-                return Err(err(line, format!("freq_rel_sigma = {s}: expected a finite relative uncertainty ≥ 0")));
+                return Err(err(
+                    line,
+                    format!("freq_rel_sigma = {s}: expected a finite relative uncertainty ≥ 0"),
+                ));
             }
         }
         let key = ((row.position_m * 1e9).round() as i64, row.mode);
         if let Some(prev) = seen.insert(key, line) {
-            return Err(err(line, format!("mode {} at position {} m is given twice (also on line {prev})", row.mode, row.position_m)));
+            return Err(err(
+                line,
+                format!(
+                    "mode {} at position {} m is given twice (also on line {prev})",
+                    row.mode, row.position_m
+                ),
+            ));
         }
         out.modes.push(MeasuredMode {
             position_m: row.position_m,

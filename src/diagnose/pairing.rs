@@ -27,14 +27,14 @@ fn cosine(a: &BTreeMap<String, f64>, b: &BTreeMap<String, f64>) -> Option<f64> {
 
 /// Cost of pairing measured mode `m` with model mode `j`; `reference`: the kinetic-energy
 /// shares of the baseline's partner (tracking a mode through parameter changes).
-fn cost(m: &MeasuredMode, j: &ModelMode, reference: Option<&BTreeMap<String, f64>>) -> f64 {
+fn cost(m: &MeasuredMode, j: &ModelMode, reference: Option<(&BTreeMap<String, f64>, f64)>) -> f64 {
     let d = (j.freq_hz / m.freq_hz).ln().abs();
     if d > MAX_DISTANCE.ln_1p() {
         return f64::INFINITY;
     }
     let mut c = d / 0.05;
-    if let Some(r) = reference {
-        c += 4.0 * (1.0 - cosine(r, &j.parts).unwrap_or(0.0));
+    if let Some((r, w)) = reference {
+        c += w * (1.0 - cosine(r, &j.parts).unwrap_or(0.0));
     }
     if !m.visibility.is_empty() {
         c += 2.0 * (1.0 - cosine(&m.visibility, &j.visibility).unwrap_or(0.0));
@@ -42,35 +42,129 @@ fn cost(m: &MeasuredMode, j: &ModelMode, reference: Option<&BTreeMap<String, f64
     c
 }
 
-/// Pair the measured modes of one position with model modes (each used at most once,
-/// cheapest pairs first). `references[i]`: shares of measured mode `i`'s baseline partner.
-/// Returns, per measured mode, the index of its model mode.
+/// Pair the measured modes of one position with model modes: the assignment of least total
+/// cost (Hungarian method, Kuhn 1955 / Munkres 1957), each model mode used at most once, a
+/// measured mode left without partner at the cost of the largest distance.
+/// `references[i]`: kinetic-energy shares of measured mode `i`'s baseline partner, used only
+/// when the data carry no channel information to tell modes apart (then a shape change is
+/// penalised mildly so that two close modes do not swap partners between evaluations).
 #[must_use]
 pub fn pair(
     measured: &[&MeasuredMode],
     model: &[ModelMode],
     references: &[Option<BTreeMap<String, f64>>],
 ) -> Vec<Option<usize>> {
-    let mut all = Vec::new();
-    for (i, m) in measured.iter().enumerate() {
-        for (j, mm) in model.iter().enumerate() {
-            if !mm.visible(VISIBLE) {
-                continue;
+    let n = measured.len();
+    let cols: Vec<usize> = (0..model.len())
+        .filter(|&j| model[j].visible(VISIBLE))
+        .collect();
+    let miss = MAX_DISTANCE.ln_1p() / 0.05 + 1.0;
+    // square cost matrix: rows = measured (+ dummies), columns = model (+ "no partner")
+    let size = n + cols.len();
+    let mut c = vec![vec![0.0; size]; size];
+    for i in 0..size {
+        for k in 0..size {
+            c[i][k] = if i < n && k < cols.len() {
+                let r = references
+                    .get(i)
+                    .and_then(Option::as_ref)
+                    .filter(|_| measured[i].visibility.is_empty());
+                let v = cost(measured[i], &model[cols[k]], r.map(|r| (r, 0.25)));
+                if v.is_finite() {
+                    v
+                } else {
+                    1e6
+                }
+            } else if i < n {
+                miss
+            } else {
+                0.0
+            };
+        }
+    }
+    let assign = hungarian(&c);
+    (0..n)
+        .map(|i| {
+            let k = assign[i];
+            (k < cols.len() && c[i][k] < 1e5).then(|| cols[k])
+        })
+        .collect()
+}
+
+/// Minimum-cost assignment of a square cost matrix (rows to columns), O(n³) (the
+/// shortest-augmenting-path form of the Hungarian method).
+fn hungarian(c: &[Vec<f64>]) -> Vec<usize> {
+    let n = c.len();
+    let inf = f64::INFINITY;
+    let (mut u, mut v) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+    let (mut p, mut way) = (vec![0usize; n + 1], vec![0usize; n + 1]);
+    for i in 1..=n {
+        p[0] = i;
+        let mut j0 = 0;
+        let mut minv = vec![inf; n + 1];
+        let mut used = vec![false; n + 1];
+        loop {
+            used[j0] = true;
+            let i0 = p[j0];
+            let mut delta = inf;
+            let mut j1 = 0;
+            for j in 1..=n {
+                if !used[j] {
+                    let cur = c[i0 - 1][j - 1] - u[i0] - v[j];
+                    if cur < minv[j] {
+                        minv[j] = cur;
+                        way[j] = j0;
+                    }
+                    if minv[j] < delta {
+                        delta = minv[j];
+                        j1 = j;
+                    }
+                }
             }
-            let c = cost(m, mm, references.get(i).and_then(Option::as_ref));
-            if c.is_finite() {
-                all.push((c, i, j));
+            for j in 0..=n {
+                if used[j] {
+                    u[p[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    minv[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if p[j0] == 0 {
+                break;
+            }
+        }
+        loop {
+            let j1 = way[j0];
+            p[j0] = p[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
             }
         }
     }
-    all.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut out = vec![None; measured.len()];
-    let mut used = vec![false; model.len()];
-    for (_, i, j) in all {
-        if out[i].is_none() && !used[j] {
-            out[i] = Some(j);
-            used[j] = true;
+    let mut ans = vec![0usize; n];
+    for j in 1..=n {
+        if p[j] > 0 {
+            ans[p[j] - 1] = j - 1;
         }
     }
-    out
+    ans
+}
+
+#[cfg(test)]
+mod tests {
+    use super::hungarian;
+
+    /// A 3×3 problem solved by hand: the greedy choice (0.1 first) is not optimal.
+    #[test]
+    fn hungarian_finds_the_optimal_assignment() {
+        let c = vec![
+            vec![0.1, 1.0, 5.0],
+            vec![0.2, 5.0, 5.0],
+            vec![5.0, 0.3, 1.0],
+        ];
+        // optimum: row0→col1 (1.0), row1→col0 (0.2), row2→col2 (1.0): 2.2 (greedy: 0.1+5+1)
+        assert_eq!(hungarian(&c), vec![1, 0, 2]);
+    }
 }

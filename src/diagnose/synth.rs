@@ -91,14 +91,13 @@ pub fn synthesize(
         band_hz: spec.band_hz,
     };
     for (x, ms) in spec.positions.iter().zip(modes) {
-        let mut k = 0;
-        for m in ms.iter().filter(|m| {
+        let listed = ms.iter().filter(|m| {
             m.freq_hz >= spec.band_hz.0 && m.freq_hz <= spec.band_hz.1 && m.visible(spec.visibility)
-        }) {
-            k += 1;
+        });
+        for (k, m) in listed.enumerate() {
             out.modes.push(MeasuredMode {
                 position_m: *x,
-                mode: k,
+                mode: k + 1,
                 freq_hz: m.freq_hz * (1.0 + spec.freq_noise * rng.next_gaussian()),
                 damping_ratio: Some(m.damping_ratio),
                 freq_rel_sigma: Some(spec.freq_noise),
