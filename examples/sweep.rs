@@ -1,8 +1,15 @@
 //! Excitation sweep of the default drive at 50/200/350 mm (paper 000, section 4): a
-//! band-limited random motor torque drives the time-domain drive (held in place by a weak
-//! position loop, so that its rigid-body mode does not wander out of the travel); the applied
-//! torque and the motor angle are recorded and the FRF estimated with Welch's H1 (Hann, 50 % overlap, linear detrend); the linear
-//! model's FRF of the same drive is drawn next to it in one Bode plot per position.
+//! periodic random motor torque (one period of band-limited noise, repeated) drives the
+//! time-domain drive (held in place by a weak position loop, so that its rigid-body mode does
+//! not wander out of the travel); the applied torque and the motor angle are recorded and,
+//! once the transient has died out, the FRF estimated with Welch's H1 over whole periods with a
+//! rectangular window (leakage-free: every line exact, as in `tests/sim_acceptance.rs`); the
+//! linear model's FRF of the same drive is drawn next to it in one Bode plot per position.
+//!
+//! Why not a long random record with a Hann window: at Δf = 1.5 Hz its resolution bias
+//! flattened the lightly damped peaks (the 271 Hz axial–torsional peak at 350 mm came out with
+//! coherence 0.93 and was not listed) and its leakage ripple split single peaks in two
+//! (489.8/492.5 Hz at 350 mm against one linear peak at 490.9 Hz).
 //!
 //! Writes `out/sweep/frf_<mm>mm.csv` (time-domain H1 and the linear FRF, DESIGN.md format with
 //! an extra `source` column in a second file) and `out/sweep/bode_<mm>mm.svg`, and prints the
@@ -10,7 +17,7 @@
 //!
 //! `cargo run --release --example sweep`
 
-use feeddrive::excite::{BandLimitedRandom, Detrend, Excitation, Welch, Window};
+use feeddrive::excite::{BandLimitedRandom, Excitation, Welch, Window};
 use feeddrive::linear::{Channel, LinearDrive, LinearOptions};
 use feeddrive::report::{self, BodeSeries};
 use feeddrive::sim::{FeedDrive, SimOptions};
@@ -24,7 +31,12 @@ const DT: f64 = 2e-5;
 /// Position [m], time-domain peaks [Hz], linear peaks [Hz].
 type Peaks = (f64, Vec<f64>, Vec<f64>);
 type AnyError = Box<dyn std::error::Error + Send + Sync>;
+/// One period of the excitation and one Welch segment: Δf = 50 kHz / 32768 = 1.53 Hz.
 const N_FFT: usize = 1 << 15;
+/// Periods run for the transient (1.97 s: the hold loop's 76 ms and the lightest screw mode's
+/// 1/(ζω) ≈ 0.34 s die out several times over) and periods averaged.
+const SETTLE: usize = 3;
+const AVERAGED: usize = 2;
 
 /// Peaks of |H|·f² in [lo, hi] Hz that stand 20 % above the lowest value within ±8 % in
 /// frequency on both sides (resonances, not ripples), where the coherence (if given) exceeds
@@ -58,7 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = feeddrive::model::samples::default_drive();
     let out = Path::new("out/sweep");
     let positions = [0.05, 0.2, 0.35];
-    let n = N_FFT * 9 / 2;
+    let n = N_FFT * (SETTLE + AVERAGED);
     let fs = 1.0 / DT;
     // one progress bar per position (on stderr; hidden when it is not a terminal)
     let bars = MultiProgress::new();
@@ -80,7 +92,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .zip(bar_of.par_iter())
         .map(|(&x, bar)| {
             let run = || -> Result<Peaks, AnyError> {
-                let noise = BandLimitedRandom::new(20.0, 1500.0, 0.3, 7)?.generate(fs, n)?;
+                let noise = BandLimitedRandom::new(20.0, 1500.0, 0.3, 7)?
+                    .generate(fs, N_FFT)?
+                    .repeat(SETTLE + AVERAGED);
                 let mut d = FeedDrive::new(&model, x, &SimOptions::default())?;
                 // open loop, the drive's rigid-body mode wanders off (out of the travel at
                 // 50 mm; the noise starts at 20 Hz for the same reason): a weak position loop (3 Hz, ζ = 0.7 on the rotor + table inertia
@@ -104,11 +118,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     }
                 }
                 bar.finish();
-                // input u[k] is reached at the end of step k: the output one sample later
+                // input u[k] is reached at the end of step k: the output one sample later;
+                // whole periods after the transient, rectangular window, no overlap
+                let skip = SETTLE * N_FFT;
                 let est = Welch::new(N_FFT)
-                    .with_window(Window::Hann)
-                    .with_detrend(Detrend::Linear)
-                    .h1(fs, &u[..n - 1], &y[1..])?
+                    .with_window(Window::Rectangular)
+                    .with_overlap(0.0)
+                    .h1(fs, &u[skip - 1..n - 1], &y[skip..])?
                     .band(20.0, 1000.0);
                 let lin = LinearDrive::new(&model, &LinearOptions::default())?;
                 let sys = lin.at(x)?;
@@ -143,7 +159,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                             dashed: false,
                         },
                         BodeSeries {
-                            label: "time domain, H1 (Welch)".into(),
+                            label: "time domain, H1 (periodic random)".into(),
                             freq_hz: est.freq_hz.clone(),
                             h: est.h.clone(),
                             dashed: true,
