@@ -8,7 +8,7 @@
 //! make the drive ring. The signal is the transmission's elastic deflection `p·θ_motor − x_table`
 //! (encoder angle against a linear scale, as on a machine): the rigid-body feed motion cancels
 //! out of it. Each 15 ms ring-down (3 mm of travel) is fitted by damped exponentials
-//! ([`matrix_pencil`]); the first axial–torsional component is the one with the largest
+//! (`excite::RingDownTracker`, the matrix pencil); the first axial–torsional component is the one with the largest
 //! amplitude below 800 Hz (the transmission's softest mode; ζ < 10 % to pass over fit
 //! artefacts).
 //!
@@ -23,9 +23,9 @@
 //!
 //! The scheme's poles are the continuous ones through the Tustin map of the trapezoidal rule,
 //! `z = (1 + sh/2)/(1 − sh/2)` (see `tests/sim_vs_linear.rs`), so the fitted `z` is mapped back
-//! with `s = (2/h)(z − 1)/(z + 1)` before it is compared (0.07 % at 300 Hz and h = 50 µs).
+//! with `s = (2/h)(z − 1)/(z + 1)` (`excite::tustin_to_continuous`) before it is compared (0.07 % at 300 Hz and h = 50 µs).
 
-use feeddrive::excite::matrix_pencil;
+use feeddrive::excite::{tustin_to_continuous, RingDownTracker};
 use feeddrive::linear::{Channel, LinearDrive, LinearOptions, Mode};
 use feeddrive::model::samples::default_drive;
 use feeddrive::sim::{FeedDrive, SimOptions};
@@ -114,22 +114,24 @@ fn the_first_axial_torsional_frequency_follows_the_moving_nut() {
     let per = (PERIOD / H).round() as usize;
     let skip = ((WIDTH + 1e-3) / H).round() as usize;
     let len = (WINDOW / H).round() as usize;
+    let starts: Vec<usize> = (1..)
+        .map(|w| w * per + skip - 1)
+        .take_while(|&start| start + len < deflection.len())
+        .collect();
+    let tracker = RingDownTracker {
+        fs: 1.0 / H,
+        len,
+        order: 16,
+        tolerance: TOL,
+        band_hz: (20.0, 800.0),
+        max_damping: 0.1,
+    };
+    let windows = tracker.track(&deflection, &starts).unwrap();
     let (mut checked, mut veering, mut worst) = (Vec::new(), 0, 0.0f64);
-    for w in 1.. {
-        let start = w * per + skip - 1;
-        let end = start + len;
-        if end >= deflection.len() {
-            break;
-        }
-        let c = matrix_pencil(&deflection[start..end], 1.0 / H, 16, TOL).unwrap();
-        let est = c
-            .iter()
-            .filter(|c| c.damped_freq_hz() > 20.0 && c.damped_freq_hz() < 800.0)
-            .filter(|c| c.damping_ratio() < 0.1)
-            .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
-            .unwrap();
-        let z = (est.pole * H).exp();
-        let s = (z - 1.0) / (z + 1.0) * (2.0 / H);
+    for w in &windows {
+        let (start, end) = (w.start, w.start + len);
+        let est = w.mode.unwrap();
+        let s = tustin_to_continuous(est.pole, H);
         let f_est = s.norm() / TAU;
 
         let x_mid = x_t[(start + end) / 2];

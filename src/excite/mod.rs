@@ -19,6 +19,9 @@
 //! * `damping.rs`: [`half_power_damping`];
 //! * `pencil.rs`: [`matrix_pencil`] ([`DampedExponential`]): frequencies and damping of the
 //!   modes in a short free-decay record (e.g. a ring-down while the nut moves);
+//! * `ringdown.rs`: [`RingDownTracker`] ([`RingDown`]): one mode followed through a sequence
+//!   of ring-downs (the short-time estimate of a changing frequency); [`tustin_to_continuous`]
+//!   and [`tustin_frequency_hz`] for records of a trapezoidal-rule integrator;
 //! * `sdof.rs`: [`Sdof`], [`ZohSdof`]; `error.rs`: [`ExciteError`].
 //!
 //! # Which excitation, which window
@@ -80,6 +83,7 @@ mod error;
 mod estimate;
 mod multisine;
 mod pencil;
+mod ringdown;
 mod rng;
 mod sdof;
 mod signals;
@@ -91,6 +95,7 @@ pub use error::ExciteError;
 pub use estimate::{CrossSpectra, Detrend, FrfEstimate, Welch};
 pub use multisine::{crest_factor, BandLimitedRandom, Multisine};
 pub use pencil::{matrix_pencil, DampedExponential};
+pub use ringdown::{tustin_frequency_hz, tustin_to_continuous, RingDown, RingDownTracker};
 pub use rng::SplitMix64;
 pub use sdof::{Sdof, ZohSdof};
 pub use signals::{Chirp, Excitation, HalfSinePulse};
