@@ -79,7 +79,7 @@ impl RingDownTracker {
         starts
             .iter()
             .map(|&start| {
-                let end = start.checked_add(self.len).unwrap_or(usize::MAX);
+                let end = start.saturating_add(self.len);
                 if end > y.len() {
                     return Err(ExciteError::RecordTooShort {
                         name: "record",
