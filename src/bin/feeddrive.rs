@@ -3,6 +3,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use feeddrive::diagnose;
 use feeddrive::identify;
 use feeddrive::linear::{frequency_lines, Channel, LinearDrive, LinearOptions, ScrewBasisKind};
 use feeddrive::report::{self, BodeSeries};
@@ -101,6 +102,93 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Find where the model and measured data disagree, name the missing effect, add it and
+    /// show the gap shrink (writes diagnosis.json, report.md, frequencies.svg and the updated
+    /// model into --out).
+    Diagnose {
+        /// Drive file: URDF with a <feed_drive> extension, or a model JSON written by diagnose.
+        #[arg(long, default_value = "urdf/feed_drive.urdf")]
+        model: PathBuf,
+        /// Measured data: FRF CSV (modes are identified) or modal-table CSV; repeat for more
+        /// files. Positions and channels are read from the data.
+        #[arg(long, required = true)]
+        measured: Vec<PathBuf>,
+        /// Effects to switch off in the baseline, comma separated (e.g. payload-mass).
+        #[arg(long, value_delimiter = ',')]
+        without: Vec<String>,
+        /// Relative frequency tolerance of the model's unmeasured parameters.
+        #[arg(long, default_value_t = 0.012)]
+        model_tolerance: f64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Write synthetic "measured" data with hidden effects (for testing diagnose): FRFs or a
+    /// modal table of the model with the effects switched on, scattered parameters and noise.
+    Synth {
+        /// Drive file.
+        #[arg(long, default_value = "urdf/feed_drive.urdf")]
+        model: PathBuf,
+        /// Hidden change `id=value`: an effect (payload-mass=5 [kg], nut-preload=300 [N],
+        /// thrust-torque=0.005 [m], coupling-compliance=0.6 [factor], …) or a parameter
+        /// (parameter:nut.ball_stiffness=0.85 [factor]); repeat for more.
+        #[arg(long)]
+        hide: Vec<String>,
+        /// Effects to switch off before hiding (so that a hidden effect of the file is hidden
+        /// at another magnitude), comma separated.
+        #[arg(long, value_delimiter = ',')]
+        without: Vec<String>,
+        /// Table positions in mm, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "50,200,350")]
+        positions_mm: Vec<f64>,
+        /// `frf` (FRF CSV on the standard channel pairs) or `modal` (modal table).
+        #[arg(long, default_value = "frf")]
+        format: String,
+        /// Band start [Hz].
+        #[arg(long, default_value_t = 50.0)]
+        from_hz: f64,
+        /// Band end [Hz].
+        #[arg(long, default_value_t = 1100.0)]
+        to_hz: f64,
+        /// Line spacing of FRFs [Hz].
+        #[arg(long, default_value_t = 0.25)]
+        df_hz: f64,
+        /// Relative noise: of |H| per FRF line (frf), of each frequency (modal).
+        #[arg(long, default_value_t = 0.01)]
+        noise: f64,
+        /// Relative scatter of every parameter (uniform ±).
+        #[arg(long, default_value_t = 0.03)]
+        perturb: f64,
+        /// Random seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output CSV.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// A drive model from a URDF file or from a model JSON (as `diagnose` writes it).
+fn load_model(path: &std::path::Path) -> Result<feeddrive::model::DriveModel> {
+    if path.extension().is_some_and(|e| e == "json") {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("{}: cannot read", path.display()))?;
+        let m: feeddrive::model::DriveModel = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a feeddrive model JSON", path.display()))?;
+        m.validate()
+            .with_context(|| format!("{}", path.display()))?;
+        Ok(m)
+    } else {
+        Ok(urdf::load(path, &UrdfOptions::default())?.model)
+    }
+}
+
+fn switch_off(model: &mut feeddrive::model::DriveModel, ids: &[String]) -> Result<()> {
+    for id in ids.iter().filter(|s| !s.trim().is_empty()) {
+        let e: feeddrive::model::Effect = id.parse().with_context(|| "--without".to_string())?;
+        model.effects.disable(e);
+    }
+    Ok(())
 }
 
 fn drive(m: &ModelArgs) -> Result<(LinearDrive, Vec<f64>)> {
@@ -226,6 +314,98 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 eprintln!("wrote {}", dir.display());
             }
+        }
+        Cmd::Diagnose {
+            model,
+            measured,
+            without,
+            model_tolerance,
+            out,
+        } => {
+            if !(model_tolerance.is_finite() && model_tolerance > 0.0) {
+                bail!("--model-tolerance {model_tolerance}: expected a finite fraction > 0");
+            }
+            let mut baseline = load_model(&model)?;
+            switch_off(&mut baseline, &without)?;
+            let t0 = std::time::Instant::now();
+            let data = diagnose::measured::load(&measured, &identify::IdentifyOptions::default())?;
+            let opts = diagnose::DiagnoseOptions {
+                model_tolerance,
+                ..Default::default()
+            };
+            let mut d = diagnose::diagnose(&baseline, &data, &opts)?;
+            diagnose::report::write(&mut d, &out)?;
+            println!(
+                "verdict: {:?}, effect: {}, gap {:.2} % -> {:.2} % ({} modes at {} positions, {:.1} s)",
+                d.verdict,
+                d.effect,
+                d.gap_before * 100.0,
+                d.gap_after * 100.0,
+                d.features,
+                data.positions().len(),
+                t0.elapsed().as_secs_f64()
+            );
+            eprintln!("wrote {}", out.display());
+        }
+        Cmd::Synth {
+            model,
+            hide,
+            without,
+            positions_mm,
+            format,
+            from_hz,
+            to_hz,
+            df_hz,
+            noise,
+            perturb,
+            seed,
+            out,
+        } => {
+            let mut base = load_model(&model)?;
+            switch_off(&mut base, &without)?;
+            let mut hidden = Vec::new();
+            for h in &hide {
+                let (id, v) = h
+                    .split_once('=')
+                    .with_context(|| format!("--hide {h}: expected id=value"))?;
+                let v: f64 = v
+                    .trim()
+                    .parse()
+                    .with_context(|| format!("--hide {h}: `{v}` is not a number"))?;
+                hidden.push((id.trim().to_string(), v));
+            }
+            for (name, v) in [
+                ("--df-hz", df_hz),
+                ("--noise", noise),
+                ("--perturb", perturb),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    bail!("{name} {v}: expected a finite value ≥ 0");
+                }
+            }
+            if !(from_hz > 0.0 && to_hz > from_hz && df_hz > 0.0) {
+                bail!("band {from_hz}–{to_hz} Hz with lines every {df_hz} Hz: expected 0 < from < to and df > 0");
+            }
+            let spec = diagnose::synth::SynthSpec {
+                hidden,
+                positions: positions_mm.iter().map(|p| p * 1e-3).collect(),
+                band_hz: (from_hz, to_hz),
+                perturb,
+                freq_noise: noise,
+                seed,
+                ..Default::default()
+            };
+            let text = match format.as_str() {
+                "frf" => {
+                    report::frf_csv(&diagnose::synth::synthesize_frf(&base, &spec, df_hz, noise)?.1)
+                }
+                "modal" => diagnose::measured::modal_table_csv(
+                    &diagnose::synth::synthesize(&base, &spec)?.1.modes,
+                ),
+                f => bail!("--format {f}: expected frf or modal"),
+            };
+            report::write_atomic(&out, text.as_bytes())?;
+            eprintln!("wrote {}", out.display());
         }
     }
     Ok(())

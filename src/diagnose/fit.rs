@@ -34,7 +34,28 @@ fn from_unit(p: &Param, u: f64) -> f64 {
 
 /// Minimise `Σ r(x)²` over the box of `params`; `residuals` returns None where the model
 /// cannot be evaluated (treated as an infinitely bad point).
-pub fn fit<F>(params: &[Param], grid: usize, mut residuals: F) -> Option<FitResult>
+pub fn fit<F>(params: &[Param], grid: usize, residuals: F) -> Option<FitResult>
+where
+    F: FnMut(&[f64]) -> Option<DVector<f64>>,
+{
+    fit_from(params, grid, None, residuals)
+}
+
+fn to_unit(p: &Param, v: f64) -> f64 {
+    match p.scale {
+        Scale::Log => (v.ln() - p.lo.ln()) / (p.hi.ln() - p.lo.ln()),
+        Scale::Linear => (v - p.lo) / (p.hi - p.lo),
+    }
+}
+
+/// [`fit`], started at `start` (model units) instead of a grid search when given (a refit
+/// on a subset of the data, from the full fit's optimum).
+pub fn fit_from<F>(
+    params: &[Param],
+    grid: usize,
+    start: Option<&[f64]>,
+    mut residuals: F,
+) -> Option<FitResult>
 where
     F: FnMut(&[f64]) -> Option<DVector<f64>>,
 {
@@ -53,7 +74,21 @@ where
     };
     // coarse grid (full factorial; one parameter per candidate here, so `grid` points)
     let mut best: Option<(Vec<f64>, DVector<f64>, f64)> = None;
-    let total = grid.pow(u32::try_from(n).unwrap_or(1));
+    let total = if start.is_some() {
+        0
+    } else {
+        grid.pow(u32::try_from(n).unwrap_or(1))
+    };
+    if let Some(x0) = start {
+        let u0: Vec<f64> = params
+            .iter()
+            .zip(x0)
+            .map(|(p, &x)| to_unit(p, x).clamp(0.0, 1.0))
+            .collect();
+        if let Some((r, c)) = eval(&u0, &mut evals) {
+            best = Some((u0, r, c));
+        }
+    }
     for k in 0..total {
         let mut idx = k;
         let u: Vec<f64> = (0..n)

@@ -1,146 +1,159 @@
-//! Reading measured modes: the modal-table CSV of DESIGN.md,
-//! `position_m,mode,freq_hz[,damping_ratio]` (what papers publish), with an optional
-//! `freq_rel_sigma` column (relative standard uncertainty of the frequency).
+//! Measured data for the diagnosis: FRF CSV files (modes identified with
+//! [`crate::identify`], one common-denominator LSCF per position over every channel pair) or
+//! modal-table CSV files (used as given). The format is read from each file's header.
 
 use super::features::{MeasuredMode, MeasuredModes};
-use crate::report::ReportError;
-use serde::{Deserialize, Serialize};
+use crate::identify::{self, IdentifyError, IdentifyOptions};
+use crate::report::{read_frf_csv, ReportError};
+use rayon::prelude::*;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-#[derive(Debug, Deserialize)]
-struct Row {
-    position_m: f64,
-    mode: usize,
-    freq_hz: f64,
-    #[serde(default)]
-    damping_ratio: Option<f64>,
-    #[serde(default)]
-    freq_rel_sigma: Option<f64>,
+/// Relative frequency uncertainty given to identified modes (LSCF on FRFs with a few percent
+/// noise: ≤ 0.04 % measured in `tests/identify_lscf.rs`; stated generously).
+pub const IDENTIFIED_FREQ_SIGMA: f64 = 0.001;
+
+/// Why measured data could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeasuredError {
+    /// Reading a file failed.
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    /// Identification failed.
+    #[error("{file}: identification: {source}")]
+    Identify {
+        /// The file.
+        file: PathBuf,
+        /// The cause.
+        source: IdentifyError,
+    },
+    /// A modal table could not be read.
+    #[error(transparent)]
+    Table(IdentifyError),
+    /// The header is neither format.
+    #[error("{file}: header `{header}` is neither an FRF table (position_m,input,output,freq_hz,re,im) nor a modal table (position_m,mode,freq_hz[,damping_ratio])")]
+    Format {
+        /// The file.
+        file: PathBuf,
+        /// The header line.
+        header: String,
+    },
+    /// Two files give the same position and mode.
+    #[error("{file}: mode {mode} at {position_m} m is also given by another file")]
+    Duplicate {
+        /// The file.
+        file: PathBuf,
+        /// Position.
+        position_m: f64,
+        /// Mode.
+        mode: usize,
+    },
 }
 
-/// One row of a modal table, for writing.
-#[derive(Debug, Clone, Serialize)]
-pub struct ModalTableRow {
-    /// Table position [m].
-    pub position_m: f64,
-    /// Mode number (1-based per position).
-    pub mode: usize,
-    /// Natural frequency [Hz].
-    pub freq_hz: f64,
-    /// Damping ratio.
-    pub damping_ratio: f64,
-    /// Relative standard uncertainty of the frequency.
-    pub freq_rel_sigma: f64,
-}
-
-/// The modal-table CSV text of `modes`.
-#[must_use]
-pub fn modal_table_csv(modes: &[MeasuredMode]) -> String {
-    let mut s = String::from("position_m,mode,freq_hz,damping_ratio,freq_rel_sigma\n");
-    for m in modes {
-        s += &format!(
-            "{},{},{},{},{}\n",
-            m.position_m,
-            m.mode,
-            m.freq_hz,
-            m.damping_ratio.map_or(String::new(), |d| d.to_string()),
-            m.freq_rel_sigma.map_or(String::new(), |d| d.to_string())
-        );
-    }
-    s
-}
-
-/// Read a modal table; every value is checked (finite, frequency > 0, 0 ≤ ζ < 1, σ ≥ 0,
-/// mode ≥ 1, no mode twice at a position).
-pub fn read_modal_table(path: &Path) -> Result<MeasuredModes, ReportError> {
-    let err = |line: usize, message: String| ReportError::Read {
+fn header(path: &Path) -> Result<String, MeasuredError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ReportError::Read {
         file: path.to_path_buf(),
-        message: format!("line {line}: {message}"),
-    };
-    let mut r = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| ReportError::Read {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    let headers = r
-        .headers()
-        .map_err(|e| err(1, e.to_string()))?
-        .iter()
-        .map(str::to_string)
-        .collect::<Vec<_>>();
-    for need in ["position_m", "mode", "freq_hz"] {
-        if !headers.iter().any(|h| h == need) {
-            return Err(err(
-                1,
-                format!("missing column `{need}`; expected position_m,mode,freq_hz[,damping_ratio][,freq_rel_sigma] (found {})", headers.join(",")),
-            ));
-        }
-    }
+        message: e.to_string(),
+    })?;
+    Ok(text.lines().next().unwrap_or("").trim().to_string())
+}
+
+/// Read every file (FRF or modal table) into one set of measured modes. FRF rows of all
+/// files are pooled first, so that each position is identified once over every channel pair
+/// measured there (the channels share poles).
+pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, MeasuredError> {
     let mut out = MeasuredModes::default();
-    let mut seen = BTreeMap::new();
-    for (i, rec) in r.deserialize::<Row>().enumerate() {
-        let line = i + 2;
-        let row = rec.map_err(|e| {
-            err(
-                line,
-                format!("{e}; expected position_m,mode,freq_hz[,damping_ratio]"),
-            )
-        })?;
-        if !(row.position_m.is_finite()) {
-            return Err(err(
-                line,
-                format!("position_m = {} is not finite", row.position_m),
-            ));
-        }
-        if !(row.freq_hz.is_finite() && row.freq_hz > 0.0) {
-            return Err(err(
-                line,
-                format!("freq_hz = {}: expected a finite frequency > 0", row.freq_hz),
-            ));
-        }
-        if row.mode == 0 {
-            return Err(err(line, "mode = 0: modes are numbered from 1".into()));
-        }
-        if let Some(z) = row.damping_ratio {
-            if !(z.is_finite() && (0.0..1.0).contains(&z)) {
-                return Err(err(
-                    line,
-                    format!("damping_ratio = {z}: expected 0 ≤ ζ < 1 (a ratio, not a percentage)"),
-                ));
+    let mut frf_rows = Vec::new();
+    let mut first_frf: Option<PathBuf> = None;
+    let mut seen: BTreeMap<(i64, usize), PathBuf> = BTreeMap::new();
+    for path in paths {
+        let h = header(path)?;
+        let cols: Vec<&str> = h.split(',').map(str::trim).collect();
+        if cols.contains(&"re") && cols.contains(&"im") {
+            frf_rows.extend(read_frf_csv(path)?);
+            first_frf.get_or_insert_with(|| path.clone());
+        } else if cols.contains(&"mode") && cols.contains(&"freq_hz") {
+            for r in identify::read_modal_table(path).map_err(MeasuredError::Table)? {
+                let key = ((r.position_m * 1e9).round() as i64, r.mode as usize);
+                if seen.insert(key, path.clone()).is_some() {
+                    return Err(MeasuredError::Duplicate {
+                        file: path.clone(),
+                        position_m: r.position_m,
+                        mode: r.mode as usize,
+                    });
+                }
+                out.modes.push(MeasuredMode {
+                    position_m: r.position_m,
+                    mode: r.mode as usize,
+                    freq_hz: r.freq_hz,
+                    damping_ratio: r.damping_ratio,
+                    freq_rel_sigma: None,
+                    visibility: BTreeMap::new(),
+                });
             }
+        } else {
+            return Err(MeasuredError::Format {
+                file: path.clone(),
+                header: h,
+            });
         }
-        if let Some(s) = row.freq_rel_sigma {
-            if !(s.is_finite() && s >= 0.0) {
-                return Err(err(
-                    line,
-                    format!("freq_rel_sigma = {s}: expected a finite relative uncertainty ≥ 0"),
-                ));
-            }
-        }
-        let key = ((row.position_m * 1e9).round() as i64, row.mode);
-        if let Some(prev) = seen.insert(key, line) {
-            return Err(err(
-                line,
-                format!(
-                    "mode {} at position {} m is given twice (also on line {prev})",
-                    row.mode, row.position_m
-                ),
-            ));
-        }
-        out.modes.push(MeasuredMode {
-            position_m: row.position_m,
-            mode: row.mode,
-            freq_hz: row.freq_hz,
-            damping_ratio: row.damping_ratio,
-            freq_rel_sigma: row.freq_rel_sigma,
-            visibility: BTreeMap::new(),
-        });
     }
-    if out.modes.is_empty() {
-        return Err(err(2, "no rows: the table holds no modes".into()));
+    if let Some(file) = first_frf {
+        let ident_err = |source| MeasuredError::Identify {
+            file: file.clone(),
+            source,
+        };
+        let groups = identify::group_frf_rows(&frf_rows).map_err(ident_err)?;
+        let results: Vec<_> = groups
+            .par_iter()
+            .map(|g| identify::identify_position(g, opts))
+            .collect::<Result<_, _>>()
+            .map_err(ident_err)?;
+        let mut band = (f64::INFINITY, 0.0f64);
+        for g in &groups {
+            for c in &g.channels {
+                let pair = (c.input.clone(), c.output.clone());
+                if !out.channels.contains(&pair) {
+                    out.channels.push(pair);
+                }
+                if let (Some(a), Some(b)) = (c.freq_hz.first(), c.freq_hz.last()) {
+                    band = (band.0.min(*a), band.1.max(*b));
+                }
+            }
+        }
+        out.band_hz = band;
+        for p in results {
+            for (k, m) in p.modes.iter().enumerate() {
+                out.modes.push(MeasuredMode {
+                    position_m: p.position_m,
+                    mode: k + 1,
+                    freq_hz: m.freq_hz,
+                    damping_ratio: Some(m.damping_ratio),
+                    freq_rel_sigma: Some(IDENTIFIED_FREQ_SIGMA),
+                    visibility: m
+                        .channels
+                        .iter()
+                        .map(|c| (c.channel.clone(), c.visibility.min(1.0)))
+                        .collect(),
+                });
+            }
+        }
     }
     Ok(out)
+}
+
+/// The modal-table CSV text of measured modes (what `feeddrive synth --format modal` writes).
+#[must_use]
+pub fn modal_table_csv(modes: &[MeasuredMode]) -> String {
+    let rows: Vec<identify::ModalTableRow> = modes
+        .iter()
+        .map(|m| identify::ModalTableRow {
+            position_m: m.position_m,
+            mode: u32::try_from(m.mode).unwrap_or(u32::MAX),
+            freq_hz: m.freq_hz,
+            damping_ratio: m.damping_ratio,
+        })
+        .collect();
+    identify::modal_table_csv(&rows)
 }

@@ -374,8 +374,9 @@ fn fit_candidate(
     cand: &Candidate,
     grid: usize,
     only: Option<&[usize]>,
+    start: Option<&[f64]>,
 ) -> Option<Fitted> {
-    let res = fit::fit(&cand.params, grid, |x| {
+    let res = fit::fit_from(&cand.params, grid, start, |x| {
         let m = apply(current, cand, x);
         prob.evaluate_with(&m, only).ok().map(|e| e.residuals)
     })?;
@@ -490,7 +491,7 @@ pub fn diagnose(
                 .collect();
             let mut fitted: Vec<Fitted> = cands
                 .par_iter()
-                .filter_map(|c| fit_candidate(&prob, &current, c, opts.grid, None))
+                .filter_map(|c| fit_candidate(&prob, &current, c, opts.grid, None, None))
                 .collect();
             if fitted.is_empty() {
                 break;
@@ -508,8 +509,9 @@ pub fn diagnose(
                     for leave in 0..prob.positions.len() {
                         let keep: Vec<usize> =
                             (0..prob.positions.len()).filter(|&i| i != leave).collect();
+                        let start = Some(f.values.as_slice());
                         if let Some(ff) =
-                            fit_candidate(&prob, &current, &f.cand, opts.grid, Some(&keep))
+                            fit_candidate(&prob, &current, &f.cand, opts.grid, Some(&keep), start)
                         {
                             let m = apply(&current, &f.cand, &ff.values);
                             if let Ok(e) = prob.evaluate_with(&m, Some(&[leave])) {
@@ -563,6 +565,17 @@ pub fn diagnose(
                 .iter()
                 .filter(|f| bic(f) - b0 < opts.ambiguity_bic)
                 .collect();
+            let removed_total = (chi2_0 - fitted[0].chi2) / (chi2_0 - n as f64).max(1e-12);
+            if !rivals.is_empty() && removed_total < opts.explained_fraction {
+                evidence.push(format!(
+                    "step {step}: `{}` and {} rival(s) within {} of the BIC each remove only part of the excess ({:.0} % of it for the best): none explains the gap",
+                    fitted[0].cand.id,
+                    rivals.len(),
+                    opts.ambiguity_bic,
+                    removed_total * 100.0
+                ));
+                break;
+            }
             if !rivals.is_empty() {
                 ambiguous_with = std::iter::once(fitted[0].cand.id.clone())
                     .chain(rivals.iter().map(|f| f.cand.id.clone()))
@@ -610,6 +623,64 @@ pub fn diagnose(
             added.push(best);
             if chi2_current <= threshold {
                 break;
+            }
+        }
+    }
+    if added.len() >= 2 {
+        // backfitting: with the later effects in place, is an earlier choice still the best?
+        // (greedy steps can pick a mimic first when two effects act at once)
+        let first_step: Vec<String> = {
+            let mut v: Vec<&CandidateScore> = scores.iter().filter(|c| c.step == 0).collect();
+            v.sort_by(|a, b| a.score.total_cmp(&b.score));
+            v.iter().take(5).map(|c| c.effect.clone()).collect()
+        };
+        for i in 0..added.len() {
+            let others: Vec<&Fitted> = added
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| *k != i)
+                .map(|(_, f)| f)
+                .collect();
+            let mut rest = baseline.clone();
+            for f in &others {
+                rest = apply(&rest, &f.cand, &f.values);
+            }
+            let ids: Vec<String> = others.iter().map(|f| f.cand.id.clone()).collect();
+            let pool: Vec<Candidate> = candidates::candidates(&rest)
+                .into_iter()
+                .filter(|c| first_step.contains(&c.id) && !ids.contains(&c.id))
+                .collect();
+            // each alternative for slot i, then the other effects refitted once on top of it
+            let trial = |c: &Candidate| -> Option<(Fitted, Vec<Fitted>, DriveModel, f64)> {
+                let fi = fit_candidate(&prob, &rest, c, opts.grid, None, None)?;
+                let mut m = apply(baseline, &fi.cand, &fi.values);
+                let mut refit = Vec::new();
+                let mut chi2 = fi.chi2;
+                for f in &others {
+                    let g = fit_candidate(&prob, &m, &f.cand, opts.grid, None, Some(&f.values))?;
+                    m = apply(&m, &g.cand, &g.values);
+                    chi2 = g.chi2;
+                    refit.push(g);
+                }
+                Some((fi, refit, m, chi2))
+            };
+            let best = pool
+                .par_iter()
+                .filter_map(trial)
+                .min_by(|a, b| a.3.total_cmp(&b.3).then(a.0.cand.id.cmp(&b.0.cand.id)));
+            if let Some((b, refit, m, chi2)) = best {
+                if chi2 < chi2_current - 1.0 && b.cand.id != added[i].cand.id {
+                    evidence.push(format!(
+                        "backfit: with the other effect(s) refitted, `{}` replaces `{}` (χ² {:.1} → {:.1})",
+                        b.cand.id, added[i].cand.id, chi2_current, chi2
+                    ));
+                    current = m;
+                    chi2_current = chi2;
+                    let mut next = vec![b];
+                    next.extend(refit);
+                    added = next;
+                    break;
+                }
             }
         }
     }

@@ -8,6 +8,7 @@ use super::candidates::{apply, candidates, Candidate, Parameter};
 use super::features::{default_channels, modes_of, ChannelPair, MeasuredMode, MeasuredModes};
 use super::DiagnoseError;
 use crate::excite::SplitMix64;
+use crate::linear::LinearError;
 use crate::model::DriveModel;
 use std::collections::BTreeMap;
 
@@ -106,4 +107,44 @@ pub fn synthesize(
         }
     }
     Ok((truth, out))
+}
+
+/// Measured FRFs instead of modes: the true model's FRFs on `spec.channels` at
+/// `spec.positions` on lines `from_hz, from_hz + df_hz, …, to_hz` (`spec.band_hz`), each line
+/// with complex Gaussian noise of relative standard deviation `frf_noise` (of `|H|`).
+pub fn synthesize_frf(
+    model: &DriveModel,
+    spec: &SynthSpec,
+    df_hz: f64,
+    frf_noise: f64,
+) -> Result<(DriveModel, Vec<crate::report::FrfRow>), DiagnoseError> {
+    let (truth, _) = synthesize(model, spec)?;
+    let mut rng = SplitMix64::new(spec.seed ^ 0x9e37_79b9_7f4a_7c15);
+    let n = ((spec.band_hz.1 - spec.band_hz.0) / df_hz).floor() as usize + 1;
+    let freqs: Vec<f64> = (0..n).map(|i| spec.band_hz.0 + df_hz * i as f64).collect();
+    let lin = crate::linear::LinearDrive::new(&truth, &crate::linear::LinearOptions::default())?;
+    let mut rows = Vec::new();
+    for &x in &spec.positions {
+        let sys = lin.at(x)?;
+        let a = sys.modes_below(spec.band_hz.1 * 2.0)?;
+        for (i, o) in &spec.channels {
+            let (ci, co) = (
+                crate::linear::Channel::parse(i).map_err(LinearError::from)?,
+                crate::linear::Channel::parse(o).map_err(LinearError::from)?,
+            );
+            let h = sys.frf(&a, &ci, &co, &freqs)?;
+            for (f, h) in freqs.iter().zip(h) {
+                let s = frf_noise * h.norm() / std::f64::consts::SQRT_2;
+                rows.push(crate::report::FrfRow {
+                    position_m: x,
+                    input: i.clone(),
+                    output: o.clone(),
+                    freq_hz: *f,
+                    re: h.re + s * rng.next_gaussian(),
+                    im: h.im + s * rng.next_gaussian(),
+                });
+            }
+        }
+    }
+    Ok((truth, rows))
 }
