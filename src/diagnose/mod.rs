@@ -675,12 +675,22 @@ pub fn diagnose(
                         b.cand.id, added[i].cand.id, chi2_current, chi2
                     ));
                     current = m;
-                    chi2_current = chi2;
                     let mut next = vec![b];
                     next.extend(refit);
                     added = next;
                     break;
                 }
+            }
+        }
+    }
+    // a fitted factor far outside the tolerance the model claims is itself a finding
+    for f in &added {
+        for (p, v) in f.cand.params.iter().zip(&f.values) {
+            if p.name.ends_with("factor") && !(0.5..=2.0).contains(v) {
+                evidence.push(format!(
+                    "`{}` needs {} = {v:.3}, far outside the few percent the model tolerance assumes: the fit is a stand-in, the model's form (or the data's pairing) may be what is wrong",
+                    f.cand.id, p.name
+                ));
             }
         }
     }
@@ -722,7 +732,7 @@ pub fn diagnose(
         verdict,
         effect,
         effects: if verdict == Verdict::Named { added.iter().map(|f| f.cand.id.clone()).collect() } else { vec![] },
-        ambiguous_with,
+        ambiguous_with: if verdict == Verdict::Ambiguous { ambiguous_with } else { vec![] },
         separating_measurement,
         gap_metric: "rms relative frequency error over the measured modes (model/measured − 1; a mode without a partner counts as 25 %)".into(),
         gap_before,
