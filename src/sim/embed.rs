@@ -253,6 +253,11 @@ impl FeedDrive {
     /// exceeds [`SimOptions::added_mass_limit`](super::SimOptions) of the table mass. Bodies
     /// resting on those bodies are not counted. Contacts with the motor rotor, the screw and
     /// the frame are not fed back.
+    ///
+    /// Friction is read from the per-point friction impulses, which Rapier stores only with
+    /// `IntegrationParameters::friction_model = FrictionModel::Coulomb`; with its default
+    /// (`Simplified`: friction solved per manifold) they stay zero and only the normal forces
+    /// reach the drive.
     pub fn read_contacts(
         &mut self,
         narrow: &NarrowPhase,

@@ -22,21 +22,120 @@
 //!
 //! # Call pattern
 //!
+//! The caller owns the Rapier sets and the pipeline; the drive is inserted into them from its
+//! URDF, attached, and stepped before every pipeline step. Per step: set the inputs,
+//! [`FeedDrive::step`], [`FeedDrive::sync_to_rapier`] (the drive's bodies become kinematic
+//! targets), `PhysicsPipeline::step`, [`FeedDrive::read_contacts`] (what the world did to
+//! the table comes back into the drive at the next step). A 2 kg block resting on the table:
+//!
 //! ```
 //! use feeddrive::sim::{FeedDrive, SimOptions};
-//! let model = feeddrive::model::samples::default_drive();
-//! let mut drive = FeedDrive::new(&model, 0.2, &SimOptions::default()).unwrap();
-//! let dt = 2e-5;
-//! for k in 0..100 {
-//!     // a 1 N·m torque pulse of 0.2 ms
-//!     drive.set_input("motor.torque", if k < 10 { 1.0 } else { 0.0 }).unwrap();
-//!     drive.step(dt).unwrap();
-//!     // with a Rapier world: drive.sync_to_rapier(&mut bodies); pipeline.step(…);
+//! use feeddrive::urdf::{self, RapierOptions, UrdfOptions};
+//! use nalgebra::Isometry3;
+//! use rapier3d_f64::prelude::*;
+//!
+//! // the user's world
+//! let (mut bodies, mut colliders, mut joints) =
+//!     (RigidBodySet::new(), ColliderSet::new(), ImpulseJointSet::new());
+//! let (mut multibody, mut soft, mut ccd) =
+//!     (MultibodyJointSet::new(), SoftBodySet::new(), CCDSolver::new());
+//! let (mut islands, mut broad, mut narrow) =
+//!     (IslandManager::new(), DefaultBroadPhase::new(), NarrowPhase::new());
+//! let mut pipeline = PhysicsPipeline::new();
+//! let dt = 5e-5;
+//! let params = IntegrationParameters {
+//!     dt,
+//!     num_solver_iterations: 4,
+//!     // friction per contact point, so that read_contacts sees it
+//!     friction_model: FrictionModel::Coulomb,
+//!     ..Default::default()
+//! };
+//! let gravity = Vector::new(0.0, 0.0, -9.81);
+//!
+//! // the drive: its URDF inserted into the user's sets, table at 0.2 m
+//! let x0 = 0.2;
+//! let loaded = urdf::load(
+//!     feeddrive::model::samples::default_drive_path(),
+//!     &UrdfOptions::default(),
+//! )?;
+//! let handles = loaded.insert_into_rapier_with(
+//!     &mut bodies,
+//!     &mut colliders,
+//!     &mut joints,
+//!     &Isometry3::identity(),
+//!     &RapierOptions { table_position: Some(x0), ..Default::default() },
+//! )?;
+//! let mut drive = FeedDrive::new(&loaded.model, x0, &SimOptions::default())?;
+//! drive.attach_to_rapier(&handles, &mut bodies, &mut joints)?;
+//!
+//! // the user's body: a 2 kg block on the table plate (top 0.075 m above the screw axis)
+//! let block = bodies.insert(
+//!     RigidBodyBuilder::dynamic().translation(Vector::new(x0, 0.0, 0.1)).build(),
+//! );
+//! colliders.insert_with_parent(
+//!     ColliderBuilder::cuboid(0.025, 0.025, 0.025).density(2.0 / 1.25e-4).build(),
+//!     block,
+//!     &mut bodies,
+//! );
+//!
+//! let mut contact = None;
+//! for k in 0..300 {
+//!     // a 0.2 N·m torque pulse of 0.5 ms
+//!     drive.set_input("motor.torque", if k < 10 { 0.2 } else { 0.0 })?;
+//!     drive.step(dt)?;
+//!     drive.sync_to_rapier(&mut bodies);
+//!     pipeline.step(
+//!         gravity, &params, &mut islands, &mut broad, &mut narrow, &mut bodies,
+//!         &mut colliders, &mut joints, &mut multibody, &mut soft, &mut ccd, &(), &(),
+//!     );
+//!     contact = Some(drive.read_contacts(&narrow, &bodies, &colliders, dt)?);
 //! }
-//! assert!(drive.output("motor.angle").unwrap() > 0.0);
+//! // the motor turned, the table carried the block along, the block weighs on the table
+//! assert!(drive.output("motor.angle")? > 0.0);
+//! assert!(bodies[block].translation().x > x0);
+//! let f = contact.unwrap().force;
+//! assert!(f.z < -5.0 && f.z > -40.0, "{f:?}");
 //! let e = drive.energy();
-//! assert!((e.kinetic + e.potential + e.dissipated - e.input_work).abs() < 1e-9 * e.input_work);
+//! assert!(e.balance_error().abs() < 1e-6 * e.input_work);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! Without a Rapier world the drive runs alone: `drive.set_input(…)`, `drive.step(dt)`.
+//! `examples/embed_in_machine.rs` builds a whole X–Y table this way (two drives, a
+//! workpiece); [`RapierWorld`] bundles the sets and the pipeline for examples and tests.
+//!
+//! # Stacked axes
+//!
+//! A drive mounted on the table of another (the Y axis of an X–Y table on the X table, paper
+//! 004; `examples/embed_in_machine.rs`), coupled both ways with a [`Mount`].
+//!
+//! Down (carrier → carried): the carried drive's frame moves with the carrier's table
+//! ([`FeedDrive::set_base_motion`]) at the end of the same step.
+//!
+//! Up (carried → carrier): the carried drive pushes on the carrier's table with its base
+//! reaction. Fed back whole, one step late, that reaction holds the carried drive's inertia
+//! `−m·a_base` — an explicit added mass of the carried mass over the carrier's, unstable once
+//! they are alike (the same trap as a heavy body resting on a table, see
+//! [`FeedDrive::read_contacts`]). So the carried drive's rigid mass (and the parts fixed to its
+//! frame) go into the carrier's model as payload ([`FeedDrive::mounted_mass`]), integrated
+//! implicitly with the carrier's table, and only the remainder is fed back
+//! ([`FeedDrive::base_reaction_beyond`]): what the carried drive's relative motion (its table
+//! accelerating along its own axis, its vibrations) and the loads on it add.
+//!
+//! The remainder still carries the carried drive's relative accelerations one step late, and
+//! near the carried drive's own lightly damped modes they are large: measured on the X–Y table
+//! of `examples/embed_in_machine.rs` fed back whole one step late, a 300–400 Hz oscillation
+//! (the Y table's lateral guideway mode: 30 kg with the workpiece on 1.86e8 N/m, 396 Hz,
+//! ζ ≈ 2.5 %) doubles every 4–8 ms once the X axis moves and ends the run within 0.15 s. Its effective mass there is the table's
+//! times its resonant gain (≈ 20), far above the X drive's 68 kg, and the step's phase lag
+//! ω·h turns that into negative damping. So the remainder passes a low-pass filter
+//! (two first-order stages with the same time constant: critically damped, unit static gain)
+//! before it reaches the carrier: below its corner (default 20 Hz) the carrier sees the
+//! carried axis' accelerating table (`m·a` of a feed move) with a group delay of
+//! `2/(2π f_c)` (16 ms at 20 Hz); above, the carried drive's vibrations are not fed back (the
+//! small-gain rule: the filter's (f_c/f)² times the resonant mass ratio must stay well below
+//! the damping, 8.8·(20/400)² = 0.022 here). Every other path — the carrier's table moving the
+//! carried frame, the carried rigid mass on the carrier — is exact.
 
 mod contact;
 mod drive;
@@ -45,6 +144,7 @@ mod newmark;
 mod profile;
 mod rigid;
 mod servo;
+mod stack;
 mod world;
 mod wrench;
 
@@ -53,5 +153,6 @@ pub use embed::BaseMotion;
 pub use newmark::Newmark;
 pub use profile::{MotionPoint, MoveProfile, ProfileError};
 pub use servo::{Feedback, Servo, ServoError};
+pub use stack::{in_table_frame, Mount, MOUNT_FILTER_HZ};
 pub use world::RapierWorld;
 pub use wrench::Wrench;
