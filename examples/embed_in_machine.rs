@@ -66,6 +66,8 @@ const WP_HALF: [f64; 3] = [0.15, 0.10, 0.025];
 const WP_MASS: f64 = 10.0;
 const WP_Z: f64 = 0.1;
 const WP_FRICTION: f64 = 0.6;
+/// Natural frequency of Rapier's contact regularisation [Hz], damping ratio 1.
+const CONTACT_HZ: f64 = 1000.0;
 /// Record every n-th step (0.25 ms).
 const RECORD_EVERY: usize = 10;
 const SETTLED: f64 = 1e-6;
@@ -164,6 +166,15 @@ impl Machine {
         // friction per contact point: the drive reads the friction impulses per point
         // (Rapier's default `Simplified` model solves friction per manifold and leaves them 0)
         world.params.friction_model = FrictionModel::Coulomb;
+        // a stiff contact: Rapier's default regularisation (30 Hz, damping ratio 10, for games
+        // at 60 Hz steps) lets a resting body creep into the table (85 µm in 1.5 s measured
+        // here); at 1 kHz it settles at g/ω² = 0.25 µm
+        let stiff = SpringCoefficients {
+            natural_frequency: CONTACT_HZ,
+            damping_ratio: 1.0,
+        };
+        world.params.contact_softness = stiff;
+        world.params.static_contact_softness = stiff;
         let insert = |u: &UrdfDrive, w: &mut RapierWorld, pose: &Isometry3<f64>, x_t: f64| {
             u.insert_into_rapier_with(
                 &mut w.bodies,
@@ -486,10 +497,11 @@ fn main() -> Result<(), AnyError> {
     report::write_atomic(&out.join("summary.csv"), csv.as_bytes())?;
     println!(
         "\nworkpiece on the Y table: max slip {:.3} µm horizontal, {:.3} µm vertical (contact \
-         compliance); contact force at rest {fz_mean:.2} N vs −m g = {:.2} N; max friction use \
-         |F_t|/F_n = {max_friction_use:.3} (μ = {WP_FRICTION}, combined with the table's)",
+         compliance, g/ω² = {:.3} µm at {CONTACT_HZ} Hz); contact force at rest {fz_mean:.2} N vs −m g = {:.2} N; max friction use \
+         |F_t|/F_n = {max_friction_use:.3} (μ = {WP_FRICTION} on the workpiece, Rapier's default 0.5 on the table collider, averaged: 0.55)",
         slip_h * 1e6,
         slip_z * 1e6,
+        g / (std::f64::consts::TAU * CONTACT_HZ).powi(2) * 1e6,
         -WP_MASS * g
     );
     println!(

@@ -72,6 +72,13 @@ fn machine(filter_hz: f64) -> Machine {
     let mut x = FeedDrive::new(&x_model, X0, &SimOptions::default()).unwrap();
     let mut w = RapierWorld::new(DT, 4);
     w.params.friction_model = FrictionModel::Coulomb;
+    // a stiff contact (Rapier's default, 30 Hz with damping ratio 10, lets the block creep in)
+    let stiff = SpringCoefficients {
+        natural_frequency: 1000.0,
+        damping_ratio: 1.0,
+    };
+    w.params.contact_softness = stiff;
+    w.params.static_contact_softness = stiff;
     let mut ins = |u: &UrdfDrive, pose: &Isometry3<f64>, x_t: f64| {
         u.insert_into_rapier_with(
             &mut w.bodies,
@@ -296,8 +303,14 @@ fn xy_table_is_stable_and_obeys_newton_and_the_static_stiffness() {
         .iter()
         .map(|r| r.slip.x.hypot(r.slip.y))
         .fold(0.0, f64::max);
-    println!("workpiece horizontal displacement on the Y table: max {slip:e} m");
-    assert!(slip < 5e-6);
+    let sink = rows.iter().map(|r| r.slip.z.abs()).fold(0.0, f64::max);
+    // vertical: the contact's regularisation spring, g/ω² at 1 kHz = 0.25 µm
+    let g_over_w2 = G / (std::f64::consts::TAU * 1000.0).powi(2);
+    println!(
+        "workpiece on the Y table: max horizontal displacement {slip:e} m, vertical {sink:e} m (g/ω² = {g_over_w2:e} m)"
+    );
+    assert!(slip < 2e-6);
+    assert!(sink < 2.0 * g_over_w2);
 }
 
 /// The same scene with the remainder fed back unfiltered (a corner far above every mode): the
