@@ -48,9 +48,14 @@ fn bench(c: &mut Criterion) {
     c.bench_function("co-simulated step (drive + sync + Rapier)", |b| {
         b.iter(|| {
             k += 1;
-            drive
-                .set_input("motor.torque", if k % 2000 < 10 { 0.2 } else { 0.0 })
-                .unwrap();
+            // a torque pulse and, 1000 steps later, the opposite one: the table moves back and
+            // forth by 35 µm instead of drifting to the end of the travel
+            let torque = match k % 2000 {
+                0..10 => 0.2,
+                1000..1010 => -0.2,
+                _ => 0.0,
+            };
+            drive.set_input("motor.torque", torque).unwrap();
             drive.step(5e-5).unwrap();
             drive.sync_to_rapier(&mut w.bodies);
             w.step();

@@ -214,6 +214,9 @@ pub struct FeedDrive {
     c_lin: DMatrix<f64>,
     /// Conservative part of `k_lin` (for the potential energy).
     k_lin_pot: DMatrix<f64>,
+    /// `A⁻¹ K_lin` and `A⁻¹ C_lin` (`A`: the iteration matrix) for the linear fast path.
+    sk: DMatrix<f64>,
+    sc: DMatrix<f64>,
     /// Indices of the nonlinear elements (force law called every iteration).
     nonlinear: Vec<usize>,
     /// Nonlinear elements' local forces at the end of the last step (parallel to `nonlinear`).
@@ -245,7 +248,12 @@ pub struct FeedDrive {
     pub(super) rapier: Option<super::embed::RapierLink>,
     /// Steps since the last energy check.
     since_check: usize,
+    /// Linear steps since the equilibrium was last restored (see [`FeedDrive::step`]).
+    since_refresh: usize,
 }
+
+/// Linear steps between two refreshes of the equilibrium residual on the fast path.
+const EQUILIBRIUM_REFRESH: usize = 8;
 
 impl std::fmt::Debug for FeedDrive {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -290,6 +298,8 @@ impl FeedDrive {
             k_lin,
             c_lin,
             k_lin_pot,
+            sk: DMatrix::zeros(0, 0),
+            sc: DMatrix::zeros(0, 0),
             nonlinear,
             linear,
             sys,
@@ -315,9 +325,19 @@ impl FeedDrive {
             table6: Vector6::zeros(),
             rapier: None,
             since_check: 0,
+            since_refresh: 0,
         };
+        d.step_matrices();
         d.update_physical();
         Ok(d)
+    }
+
+    /// `A⁻¹ K_lin`, `A⁻¹ C_lin` for the current iteration matrix (linear drives only).
+    fn step_matrices(&mut self) {
+        if self.nonlinear.is_empty() {
+            self.sk = self.integ.inverse() * &self.k_lin;
+            self.sc = self.integ.inverse() * &self.c_lin;
+        }
     }
 
     /// `K_lin`, `C_lin` (screw + linear elements, from their tangents), the conservative part
@@ -549,13 +569,10 @@ impl FeedDrive {
 
     /// The physical motor angle, screw angle and table coordinates from the state.
     fn update_physical(&mut self) {
-        let c = self.sys.coords;
-        self.motor_angle = self.sys.t.row(c.motor()).dot(&self.q.transpose());
-        self.screw_angle = self.sys.t.row(c.screw(0, 3)).dot(&self.q.transpose());
+        self.motor_angle = self.rigid.t_motor.dot(&self.q);
+        self.screw_angle = self.rigid.t_screw.dot(&self.q);
         let mut t6 = Vector6::zeros();
-        for (i, t) in t6.iter_mut().enumerate() {
-            *t = self.rigid.t_table.row(i).dot(&self.q.transpose());
-        }
+        t6.gemv(1.0, &self.rigid.t_table, &self.q, 0.0);
         self.table6 = t6;
     }
 
@@ -568,6 +585,7 @@ impl FeedDrive {
             self.integ = Newmark::new(&self.sys.m, &self.sys.c, &self.sys.k, dt)
                 .ok_or(SimError::BadStep { dt })?;
             self.h = dt;
+            self.step_matrices();
         }
         let mut buf = std::mem::replace(&mut self.buf, Buffers::new(0));
         let res = self.advance(dt, &mut buf);
@@ -580,25 +598,44 @@ impl FeedDrive {
     fn advance(&mut self, dt: f64, buf: &mut Buffers) -> Result<(), SimError> {
         self.load_into(&mut buf.f1);
         if self.nonlinear.is_empty() {
-            // linear: the predictor with q̈₊ = q̈, then one correction with the exact iteration
-            // matrix solves the step (`M q̈₊ + K q₊ + C q̇₊ = f₊`)
+            // linear: the step's equation `M q̈₊ + K q₊ + C q̇₊ = f₊` with the predictor
+            // q₊ = q + w + h²/4 Δq̈, q̇₊ = q̇ + h q̈ + h/2 Δq̈ (w = h q̇ + h²/2 q̈) and the
+            // previous step's equilibrium `M q̈ + K q + C q̇ = f` (exact for a linear drive: it
+            // is what that step solved, or what a rebasing set) is
+            // `A Δq̈ = Δf − K w − h C q̈`: with A⁻¹K and A⁻¹C precomputed, two products (three
+            // when the loads changed) instead of three products and a solve
             let (q, v, a) = (&self.q, &self.v, &self.a);
+            // w into v1 (scratch until v1 is formed)
+            buf.v1.copy_from(v);
+            buf.v1 *= dt;
+            buf.v1.axpy(0.5 * dt * dt, a, 1.0);
+            buf.tmp.gemv(-1.0, &self.sk, &buf.v1, 0.0);
+            buf.tmp.gemv(-dt, &self.sc, a, 1.0);
+            buf.r.copy_from(&buf.f1);
+            buf.r -= &self.f_ext;
+            // the equilibrium holds only to round-off, and the round-off of the products with
+            // a large rigid-body travel in q̇ is correlated from step to step: every
+            // EQUILIBRIUM_REFRESH steps the residual `f − M q̈ − K q − C q̇` of the last step is
+            // added, which restores the equilibrium (the full residual form of the step)
+            self.since_refresh += 1;
+            if self.since_refresh >= EQUILIBRIUM_REFRESH {
+                self.since_refresh = 0;
+                buf.r += &self.f_ext;
+                buf.r.gemv(-1.0, &self.sys.m, a, 1.0);
+                buf.r.gemv(-1.0, &self.k_lin, q, 1.0);
+                buf.r.gemv(-1.0, &self.c_lin, v, 1.0);
+            }
+            if buf.r.iter().any(|x| *x != 0.0) {
+                buf.tmp.gemv(1.0, self.integ.inverse(), &buf.r, 1.0);
+            }
             buf.q1.copy_from(q);
-            buf.q1.axpy(dt, v, 1.0);
-            buf.q1.axpy(0.5 * dt * dt, a, 1.0);
+            buf.q1 += &buf.v1;
+            buf.q1.axpy(0.25 * dt * dt, &buf.tmp, 1.0);
             buf.v1.copy_from(v);
             buf.v1.axpy(dt, a, 1.0);
-            buf.r.copy_from(&buf.f1);
-            buf.r.gemv(-1.0, &self.sys.m, a, 1.0);
-            buf.r.gemv(-1.0, &self.k_lin, &buf.q1, 1.0);
-            buf.r.gemv(-1.0, &self.c_lin, &buf.v1, 1.0);
-            if !self.integ.solve_in_place(&mut buf.r) {
-                return Err(SimError::NonFinite { t: self.time + dt });
-            }
+            buf.v1.axpy(0.5 * dt, &buf.tmp, 1.0);
             buf.a1.copy_from(a);
-            buf.a1 += &buf.r;
-            buf.q1.axpy(0.25 * dt * dt, &buf.r, 1.0);
-            buf.v1.axpy(0.5 * dt, &buf.r, 1.0);
+            buf.a1 += &buf.tmp;
         } else {
             self.newton(dt, buf)?;
         }
@@ -774,6 +811,7 @@ impl FeedDrive {
         self.a = lu.solve(&r).unwrap_or_else(|| DVector::zeros(r.len()));
         self.integ = Newmark::new(&self.sys.m, &self.sys.c, &self.sys.k, self.h)
             .ok_or(SimError::BadStep { dt: self.h })?;
+        self.step_matrices();
         self.f_ext = f;
         self.update_physical();
         let e1 = self.energy();

@@ -16,6 +16,9 @@ pub struct Newmark {
     /// Step [s] the iteration matrix was built for.
     pub h: f64,
     lu: LU<f64, Dyn, Dyn>,
+    /// The iteration matrix' inverse, for the linear fast path of the time-domain drive
+    /// (products instead of the two triangular solves per step).
+    inv: DMatrix<f64>,
 }
 
 impl Newmark {
@@ -24,7 +27,8 @@ impl Newmark {
     pub fn new(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>, h: f64) -> Option<Self> {
         let a = m + c * (0.5 * h) + k * (0.25 * h * h);
         let lu = a.lu();
-        lu.is_invertible().then_some(Newmark { h, lu })
+        let inv = lu.try_inverse()?;
+        Some(Newmark { h, lu, inv })
     }
 
     /// Predicted position and velocity for a trial end acceleration `a1`.
@@ -47,6 +51,12 @@ impl Newmark {
         self.lu
             .solve(r)
             .unwrap_or_else(|| DVector::from_element(r.len(), f64::NAN))
+    }
+
+    /// The inverse of the iteration matrix `A = M + h/2 C + h²/4 K`.
+    #[must_use]
+    pub fn inverse(&self) -> &DMatrix<f64> {
+        &self.inv
     }
 
     /// Solve the iteration matrix for a residual in place; false if the solve failed.

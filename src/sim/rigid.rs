@@ -12,7 +12,7 @@
 
 use crate::linear::{LinearDrive, LinearSystem};
 use crate::screw::rigid_basis;
-use nalgebra::{DMatrix, Matrix6, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 
 /// Rigid-body vectors and mass products at one basis.
 #[derive(Debug, Clone)]
@@ -32,6 +32,10 @@ pub(super) struct RigidVectors {
     pub mr_trans: DMatrix<f64>,
     /// Rows of `T` at the six table coordinates.
     pub t_table: DMatrix<f64>,
+    /// The row of `T` at the motor angle, as a column (contiguous).
+    pub t_motor: DVector<f64>,
+    /// The row of `T` at the screw angle at the thrust bearing, as a column.
+    pub t_screw: DVector<f64>,
     table0: usize,
 }
 
@@ -83,6 +87,8 @@ impl RigidVectors {
             m_t,
             mr_trans,
             t_table,
+            t_motor: sys.t.row(c.motor()).transpose(),
+            t_screw: sys.t.row(c.screw(0, 3)).transpose(),
             table0: c.table(0),
         }
     }
