@@ -131,7 +131,9 @@ struct Machine {
 /// What one step gave.
 struct StepOut {
     contact: Wrench,
+    /// The Y axis' remainder load on the X table, filtered (what X gets) and unfiltered.
     on_x: Wrench,
+    on_x_raw: Wrench,
 }
 
 impl Machine {
@@ -231,7 +233,7 @@ impl Machine {
         self.sx.step(&mut self.x, cx, DT)?;
         self.mount.move_base(&self.x, &mut self.y)?;
         self.sy.step(&mut self.y, cy, DT)?;
-        let (_, on_x) = self.mount.load_carrier(&self.y, &mut self.x, DT)?;
+        let (on_x_raw, on_x) = self.mount.load_carrier(&self.y, &mut self.x, DT)?;
         self.x.sync_to_rapier(&mut self.world.bodies);
         self.y.sync_to_rapier(&mut self.world.bodies);
         self.world.step();
@@ -241,7 +243,11 @@ impl Machine {
             &self.world.colliders,
             DT,
         )?;
-        Ok(StepOut { contact, on_x })
+        Ok(StepOut {
+            contact,
+            on_x,
+            on_x_raw,
+        })
     }
 
     /// The workpiece's displacement relative to the Y table since the start, in world axes.
@@ -336,6 +342,8 @@ fn main() -> Result<(), AnyError> {
     let mut e_peak = 0.0_f64;
     let mut e_at_cmd_end = None;
     let mut max_friction_use = 0.0_f64;
+    let (mut x_acc_max, mut y_acc_max) = (0.0_f64, 0.0_f64);
+    let mut raw_y_max = 0.0_f64;
     for k in 0..n {
         let t_now = m.x.time();
         let s = m.step(&ax.at(t_now), &ay.at(t_now))?;
@@ -355,6 +363,9 @@ fn main() -> Result<(), AnyError> {
             py * m.y.output("motor.angaccel")?,
             py * m.y.output("motor.angvel")?,
         );
+        raw_y_max = raw_y_max.max(s.on_x_raw.force.y.abs());
+        x_acc_max = x_acc_max.max((px * m.x.output("motor.angaccel")?).abs());
+        y_acc_max = y_acc_max.max((py * m.y.output("motor.angaccel")?).abs());
         worst_x_elastic_err = worst_x_elastic_err.max((x_motor - x_table - x_qs).abs());
         worst_y_elastic_err = worst_y_elastic_err.max((y_motor - y_table - y_qs).abs());
         if (x_table - (X0 + X_STROKE)).abs() > SETTLED {
@@ -471,6 +482,15 @@ fn main() -> Result<(), AnyError> {
         }
     }
     print!("{table}");
+    let bare = LagTable::new(&samples::default_drive(), X0, X_STROKE)?;
+    println!(
+        "quasi-static lag per m/s² (m/k of the linear model): X with the Y axis as payload \
+         {:.3e} m, bare X table {:.3e} m, Y {:.3e} m; peak motor-side accelerations X {x_acc_max:.3} \
+         m/s², Y {y_acc_max:.3} m/s²",
+        lag_x.0[0].per_acceleration,
+        bare.0[0].per_acceleration,
+        lag_y.0[0].per_acceleration
+    );
     let slip_h = max_abs(&rows, |r| r.slip[0].hypot(r.slip[1]));
     let slip_z = max_abs(&rows, |r| r.slip[2]);
     let fz_mean = fz_rest.0 / fz_rest.1.max(1) as f64;
@@ -486,6 +506,7 @@ fn main() -> Result<(), AnyError> {
         ("max_friction_utilisation", max_friction_use, "1"),
         ("max_load_on_x_along_y", on_x_y, "N"),
         ("max_load_on_x_along_x", on_x_x, "N"),
+        ("max_unfiltered_remainder_along_y", raw_y_max, "N"),
         ("max_x_table_lateral_deflection", lateral, "m"),
         ("energy_peak", e_peak, "J"),
         ("energy_at_command_end", e_cmd_end, "J"),
@@ -505,8 +526,9 @@ fn main() -> Result<(), AnyError> {
         -WP_MASS * g
     );
     println!(
-        "Y axis on the X table (remainder after the fed-forward rigid mass): max {on_x_y:.2} N \
-         along Y, {on_x_x:.3} N along X; X table lateral deflection max {:.4} µm",
+        "Y axis on the X table (remainder after the fed-forward rigid mass, {MOUNT_FILTER_HZ} Hz \
+         low-pass): max {on_x_y:.2} N along Y (unfiltered {raw_y_max:.2} N), {on_x_x:.3} N along \
+         X; X table lateral deflection max {:.4} µm",
         lateral * 1e6
     );
     println!(

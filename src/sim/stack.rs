@@ -68,13 +68,13 @@ pub struct Mount {
     offset: Isometry3<f64>,
     /// The carried drive's rigid mass held by the carrier's model (drive frame).
     rigid: MassProperties,
-    /// Time constant of each of the two filter stages [s].
+    /// Time constant of each of the two filter stages \[s\].
     tau: f64,
     /// Filter stages: force and torque (world), first and second stage.
     stage: [[Vector3<f64>; 2]; 2],
 }
 
-/// Default corner of the low-pass on the fed-back remainder [Hz].
+/// Default corner of the low-pass on the fed-back remainder \[Hz\].
 pub const MOUNT_FILTER_HZ: f64 = 20.0;
 
 impl Mount {
@@ -122,7 +122,7 @@ impl Mount {
     }
 
     /// Put the carried drive's remainder load ([`FeedDrive::base_reaction_beyond`]), low-pass
-    /// filtered over the step `dt` [s] just taken, on the carrier's table for its next step
+    /// filtered over the step `dt` \[s\] just taken, on the carrier's table for its next step
     /// (call after the carried drive's step). Returns (unfiltered, filtered) (world).
     pub fn load_carrier(
         &mut self,
