@@ -331,3 +331,21 @@ fn unfiltered_remainder_makes_the_lagged_coupling_unstable() {
     );
     assert!(err.is_some() || e_max > 100.0 * e_peak_motion);
 }
+
+/// Bad input to a mount: a carrier not in a Rapier world, a filter corner that is no
+/// frequency, a step that is no step — each a typed error naming what is wrong.
+#[test]
+fn mount_rejects_bad_input() {
+    let model = samples::default_drive();
+    let alone = FeedDrive::new(&model, X0, &SimOptions::default()).unwrap();
+    let rigid = alone.rigid_mass();
+    let e = Mount::new(&alone, &Isometry3::identity(), rigid, 20.0).unwrap_err();
+    assert!(matches!(e, feeddrive::sim::SimError::NotAttached(_)), "{e}");
+    let mut m = machine(MOUNT_FILTER_HZ);
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = Mount::new(&m.x, &Isometry3::identity(), rigid, bad).unwrap_err();
+        assert!(e.to_string().contains("filter corner"), "{e}");
+    }
+    let e = m.mount.load_carrier(&m.y, &mut m.x, 0.0).unwrap_err();
+    assert!(matches!(e, feeddrive::sim::SimError::BadStep { .. }), "{e}");
+}
