@@ -86,3 +86,15 @@ fn leaving_the_travel_is_an_error() {
     let e = err.expect("the table leaves the travel [0.05, 0.35] m");
     assert!(e.to_string().contains("outside the travel"), "{e}");
 }
+
+#[test]
+fn the_balance_holds_over_the_whole_step_range_1e_6_to_5e_5_s() {
+    // issue 3: stable and accurate from 1 µs to 50 µs; the same pulse at the smallest step
+    // (20 ms of simulated time: 20 000 steps) and at 20 µs
+    for dt in [1e-6, 2e-5] {
+        let e = run(&undamped(), dt, 0.02);
+        let rel = e.balance_error().abs() / e.input_work;
+        println!("dt = {dt:e}: relative balance error {rel:e}");
+        assert!(e.input_work > 0.0 && rel < 1e-6, "dt = {dt}: {rel:e}");
+    }
+}

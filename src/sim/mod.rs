@@ -20,6 +20,18 @@
 //! the drive implicitly makes its energy balance exact and independent of the substep count
 //! the rest of the world needs for its contacts.
 //!
+//! # Step size: stability and accuracy
+//!
+//! The scheme is unconditionally stable, so the step is chosen for accuracy alone. Its only
+//! error for a linear mode is a frequency warp: the trapezoidal rule reproduces a mode of
+//! frequency ω at `ω̃ = (2/h)·tan(ωh/2)`, i.e. too low by ≈ (ωh)²/12 — 0.82 % at 1 kHz and
+//! 0.03 % at 200 Hz with h = 50 µs, 0.03 % at 1 kHz with h = 10 µs (no amplitude error, no
+//! numerical damping). Steps from 1 µs to 50 µs are tested (`tests/sim_energy.rs`: energy
+//! balance to 1e-6 at 1 µs, 20 µs and 50 µs; `tests/elements_friction.rs`: no stick-slip
+//! chatter at 1 µs and 50 µs). For FRFs compare at the Tustin frequency (as
+//! `tests/sim_acceptance.rs` does) or choose h ≤ 15 µs for 0.1 % at 1 kHz. A run whose state
+//! becomes non-finite or whose energy balance breaks ends with [`SimError`], not with garbage.
+//!
 //! # Call pattern
 //!
 //! The caller owns the Rapier sets and the pipeline; the drive is inserted into them from its
