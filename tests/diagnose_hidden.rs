@@ -242,3 +242,18 @@ fn paper_000_table_2_measured_modes_with_the_default_drive() {
     assert_ne!(d.verdict, Verdict::None);
     assert!(d.gap_after <= d.gap_before);
 }
+
+#[test]
+fn every_compliance_missing_from_the_baseline_is_named() {
+    // baseline with a rigid part (bearings, guide, nut laterally, screw); truth with the
+    // file's stiffness: each changes modes by 8-19 %, far above the noise
+    for e in [
+        Effect::BearingCompliance,
+        Effect::GuidewayCompliance,
+        Effect::NutLateralStiffness,
+        Effect::ScrewFlexibility,
+    ] {
+        let d = run(&without(e), &[(e.id(), 1.0)], 40);
+        assert_named(&d, e.id());
+    }
+}
