@@ -192,10 +192,7 @@ fn run(
 
 /// Kinetic-energy share of the axial–torsional motion: rotor, table x, screw axial and torsion.
 fn axial_torsional_share(m: &Mode) -> f64 {
-    ["motor.rotation", "table.x", "screw.axial", "screw.torsion"]
-        .iter()
-        .map(|p| m.parts.get(*p).copied().unwrap_or(0.0))
-        .sum()
+    m.share(&feeddrive::linear::AXIAL_TORSIONAL_CHAIN)
 }
 
 /// One ring-down window: mid position [m], estimated and linear frequency [Hz], estimated

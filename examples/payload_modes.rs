@@ -47,7 +47,7 @@ fn steel_block(mass: f64) -> MassProperties {
 }
 
 fn share(m: &Mode, keys: &[&str]) -> f64 {
-    keys.iter().filter_map(|k| m.parts.get(*k)).sum()
+    m.share(keys)
 }
 
 const FAMILIES: [&str; 5] = [

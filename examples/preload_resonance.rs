@@ -40,17 +40,13 @@ fn first_axial_torsional(modes: &[Mode]) -> Option<f64> {
     modes
         .iter()
         .find(|m| {
-            let share: f64 = [
+            m.share(&[
                 "motor.rotation",
                 "screw.torsion",
                 "screw.axial",
                 "table.x",
                 "table.pitch",
-            ]
-            .iter()
-            .filter_map(|k| m.parts.get(*k))
-            .sum();
-            share > 0.3
+            ]) > 0.3
         })
         .map(|m| m.freq_hz)
 }

@@ -26,5 +26,5 @@ pub use assembly::{
 };
 pub use channels::{Channel, ChannelError, Quantity};
 pub use elastic_lag::ElasticLag;
-pub use modes::{ModalAnalysis, Mode, DIRECTIONS};
+pub use modes::{ModalAnalysis, Mode, AXIAL_TORSIONAL_CHAIN, DIRECTIONS};
 pub use sweep::frequency_lines;

@@ -103,6 +103,20 @@ pub struct Mode {
     pub(crate) index: usize,
 }
 
+/// The body parts of the axial–torsional chain (motor rotor, table along the axis, screw
+/// axial motion and torsion), for [`Mode::share`].
+pub const AXIAL_TORSIONAL_CHAIN: [&str; 4] =
+    ["motor.rotation", "table.x", "screw.axial", "screw.torsion"];
+
+impl Mode {
+    /// The kinetic-energy share of the listed body parts (keys of [`Mode::parts`], e.g.
+    /// [`AXIAL_TORSIONAL_CHAIN`]); unknown keys count zero.
+    #[must_use]
+    pub fn share(&self, parts: &[&str]) -> f64 {
+        parts.iter().filter_map(|p| self.parts.get(*p)).sum()
+    }
+}
+
 /// The modal model at one position: modes for listing, and the state-space eigen-decomposition
 /// for FRFs.
 #[derive(Debug, Clone)]
