@@ -283,7 +283,6 @@ fn normal_quantile(p: f64) -> f64 {
 
 /// The evaluation context: the data, their uncertainties, and the baseline's pairing.
 struct Problem<'a> {
-    measured: &'a MeasuredModes,
     positions: Vec<f64>,
     channels: Vec<ChannelPair>,
     band: (f64, f64),
@@ -447,7 +446,6 @@ pub fn diagnose(
         .collect();
     let lin0 = LinearDrive::new(baseline, &LinearOptions::default())?;
     let mut prob = Problem {
-        measured,
         positions: positions.clone(),
         channels,
         band,
@@ -715,9 +713,10 @@ pub fn diagnose(
     }
     let separating_measurement = ambiguous_best
         .as_ref()
+        .filter(|_| added.is_empty())
         .and_then(|(a, b)| separating(&prob, &current, a, b, opts).ok());
     let findings = findings(&prob, &e0, &e1);
-    let located = locate(&prob, &findings);
+    let located = locate(&findings);
     let updated = if verdict == Verdict::Named {
         current
     } else {
@@ -780,29 +779,41 @@ fn findings(prob: &Problem<'_>, e0: &Evaluation, e1: &Evaluation) -> Vec<Finding
             k += 1;
         }
     }
-    let _ = prob.measured;
     out
 }
 
 /// Sentences on where the disagreement sits: the largest normalised errors, per mode across
 /// positions, and the trend with position.
-fn locate(prob: &Problem<'_>, f: &[Finding]) -> Vec<String> {
+fn locate(f: &[Finding]) -> Vec<String> {
     let mut out = Vec::new();
-    let mut by_mode: BTreeMap<usize, Vec<&Finding>> = BTreeMap::new();
+    // one line per mode family: the baseline partner's dominant motion and its rank among
+    // the modes of that motion at the position (measured mode numbers differ by position)
+    let mut by_mode: BTreeMap<(String, usize), Vec<&Finding>> = BTreeMap::new();
+    let mut rank: BTreeMap<(i64, String), usize> = BTreeMap::new();
     for x in f {
-        by_mode.entry(x.mode).or_default().push(x);
+        let kind = x.dominant.clone().unwrap_or_else(|| "unpaired".into());
+        let r = rank
+            .entry(((x.position_m * 1e9).round() as i64, kind.clone()))
+            .or_insert(0);
+        *r += 1;
+        by_mode.entry((kind, *r)).or_default().push(x);
     }
-    for (mode, v) in by_mode {
+    for ((kind, r), v) in by_mode {
         let errs: Vec<String> = v
             .iter()
             .map(|x| match x.rel_error_before {
                 Some(e) => format!(
-                    "{:.0} mm: {:+.2} % ({:+.1}σ)",
+                    "{:.0} mm (measured {:.1} Hz): {:+.2} % ({:+.1}σ)",
                     x.position_m * 1e3,
+                    x.measured_hz,
                     e * 100.0,
                     x.sigma_before
                 ),
-                None => format!("{:.0} mm: no partner", x.position_m * 1e3),
+                None => format!(
+                    "{:.0} mm (measured {:.1} Hz): no partner",
+                    x.position_m * 1e3,
+                    x.measured_hz
+                ),
             })
             .collect();
         let sig = v.iter().filter(|x| x.sigma_before.abs() > 2.0).count();
@@ -823,8 +834,7 @@ fn locate(prob: &Problem<'_>, f: &[Finding]) -> Vec<String> {
             String::new()
         };
         out.push(format!(
-            "mode {mode} ({}): {}{}{}",
-            v[0].dominant.as_deref().unwrap_or("unpaired"),
+            "{kind} mode {r}: {}{}{}",
             errs.join(", "),
             trend,
             if sig > 0 {
@@ -834,7 +844,6 @@ fn locate(prob: &Problem<'_>, f: &[Finding]) -> Vec<String> {
             }
         ));
     }
-    let _ = prob;
     out
 }
 
