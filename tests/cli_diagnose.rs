@@ -76,6 +76,25 @@ fn a_payload_hidden_in_frfs_is_named_and_written_out() {
     let mass = m.payload.unwrap().mass.mass;
     assert!((mass / 5.0 - 1.0).abs() < 0.2, "fitted {mass} kg");
     assert!(out.join("report.md").exists() && out.join("frequencies.svg").exists());
+    // FRF level: per octave band, the updated model is closer to the data than the baseline
+    // where the baseline was furthest off, and a Bode overlay exists per position and pair
+    let bands = j["frf_bands"].as_array().unwrap();
+    assert!(!bands.is_empty());
+    let worst = bands
+        .iter()
+        .max_by(|a, b| {
+            a["rms_db_before"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&b["rms_db_before"].as_f64().unwrap())
+        })
+        .unwrap();
+    let (b, a) = (
+        worst["rms_db_before"].as_f64().unwrap(),
+        worst["rms_db_after"].as_f64().unwrap(),
+    );
+    assert!(b > 3.0 && a < 0.3 * b, "worst band {b} dB -> {a} dB");
+    assert!(out.join("frf_200mm_motor_torque_motor_angle.svg").exists());
     // and a diagnosis from the updated model finds nothing left
     let o2 = bin()
         .args([

@@ -53,6 +53,10 @@ pub struct MeasuredModes {
     pub channels: Vec<ChannelPair>,
     /// Band of the data [Hz].
     pub band_hz: (f64, f64),
+    /// The measured FRFs the modes were identified from (empty for a modal table), for the
+    /// FRF-level comparison per frequency band.
+    #[serde(skip)]
+    pub frfs: Vec<crate::report::FrfRow>,
 }
 
 impl MeasuredModes {

@@ -123,6 +123,7 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
             }
         }
         out.band_hz = band;
+        out.frfs = frf_rows;
         for p in results {
             for (k, m) in p.modes.iter().enumerate() {
                 out.modes.push(MeasuredMode {

@@ -177,6 +177,43 @@ pub struct Finding {
     pub dominant: Option<String>,
 }
 
+/// FRF-level disagreement of one channel pair at one position in one octave band:
+/// `rms(20·log10(|H_model| / |H_measured|))` over the band's lines [dB].
+#[derive(Debug, Clone, Serialize)]
+pub struct BandError {
+    /// Table position [m].
+    pub position_m: f64,
+    /// `input→output`.
+    pub channel: String,
+    /// Band [Hz].
+    pub band_hz: (f64, f64),
+    /// Lines in the band.
+    pub lines: usize,
+    /// Baseline [dB].
+    pub rms_db_before: f64,
+    /// Updated model [dB].
+    pub rms_db_after: f64,
+}
+
+/// Measured, baseline and updated FRF of one channel pair at one position (for plots).
+#[derive(Debug, Clone)]
+pub struct FrfCurves {
+    /// Table position [m].
+    pub position_m: f64,
+    /// Input channel.
+    pub input: String,
+    /// Output channel.
+    pub output: String,
+    /// Lines [Hz].
+    pub freq_hz: Vec<f64>,
+    /// Measured.
+    pub measured: Vec<num_complex::Complex64>,
+    /// Baseline model.
+    pub baseline: Vec<num_complex::Complex64>,
+    /// Updated model.
+    pub updated: Vec<num_complex::Complex64>,
+}
+
 /// The result of a diagnosis; the field names of its JSON form are an interface.
 #[derive(Debug, Clone, Serialize)]
 pub struct Diagnosis {
@@ -215,6 +252,11 @@ pub struct Diagnosis {
     pub evidence: Vec<String>,
     /// Effects not tested by a linear model.
     pub not_tested: Vec<String>,
+    /// FRF-level error per octave band, position and channel pair (FRF data only).
+    pub frf_bands: Vec<BandError>,
+    /// The FRFs behind `frf_bands` (for the report's Bode plots).
+    #[serde(skip)]
+    pub frf_curves: Vec<FrfCurves>,
     /// Path of the updated model file (set by the writer).
     pub updated_model: Option<String>,
     /// Statistics settings used.
@@ -727,6 +769,7 @@ pub fn diagnose(
     } else {
         gap_before
     };
+    let (bands, curves) = frf_level(&prob, baseline, &updated, &measured.frfs)?;
     Ok(Diagnosis {
         verdict,
         effect,
@@ -749,6 +792,8 @@ pub fn diagnose(
             .filter(|e| !baseline.has(**e))
             .map(|e| format!("{e}: level-dependent, not visible to a linear model; compare data at two or more excitation levels and check in the time domain (`feeddrive::sim`)"))
             .collect(),
+        frf_bands: bands,
+        frf_curves: curves,
         updated_model: None,
         options: opts.clone(),
         updated,
@@ -932,4 +977,82 @@ fn shares_cos(a: &BTreeMap<String, f64>, b: &BTreeMap<String, f64>) -> f64 {
     } else {
         0.0
     }
+}
+
+/// The FRF-level comparison: every measured FRF against the baseline's and the updated
+/// model's on the same lines, as rms dB errors per octave band (bands from the lowest line,
+/// doubling).
+fn frf_level(
+    prob: &Problem<'_>,
+    baseline: &DriveModel,
+    updated: &DriveModel,
+    rows: &[crate::report::FrfRow],
+) -> Result<(Vec<BandError>, Vec<FrfCurves>), DiagnoseError> {
+    if rows.is_empty() {
+        return Ok((vec![], vec![]));
+    }
+    let groups = crate::identify::group_frf_rows(rows).map_err(|e| {
+        DiagnoseError::Model(LinearError::Eigen {
+            x_t: f64::NAN,
+            message: format!("measured FRFs: {e}"),
+        })
+    })?;
+    let lb = prob.lin0.with_model(baseline)?;
+    let lu = prob.lin0.with_model(updated)?;
+    let mut bands = Vec::new();
+    let mut curves = Vec::new();
+    for g in &groups {
+        let fmax = g
+            .channels
+            .iter()
+            .filter_map(|c| c.freq_hz.last().copied())
+            .fold(0.0, f64::max);
+        let (sb, su) = (lb.at(g.position_m)?, lu.at(g.position_m)?);
+        let (ab, au) = (sb.modes_below(fmax * 2.0)?, su.modes_below(fmax * 2.0)?);
+        for c in &g.channels {
+            let (ci, co) = (
+                crate::linear::Channel::parse(&c.input).map_err(LinearError::from)?,
+                crate::linear::Channel::parse(&c.output).map_err(LinearError::from)?,
+            );
+            let hb = sb.frf(&ab, &ci, &co, &c.freq_hz)?;
+            let hu = su.frf(&au, &ci, &co, &c.freq_hz)?;
+            let db = |m: &num_complex::Complex64, h: &num_complex::Complex64| {
+                20.0 * (m.norm().max(1e-300) / h.norm().max(1e-300)).log10()
+            };
+            let f0 = c.freq_hz.first().copied().unwrap_or(1.0).max(1e-3);
+            let mut lo = f0;
+            while lo < fmax {
+                let hi = 2.0 * lo;
+                let idx: Vec<usize> = (0..c.freq_hz.len())
+                    .filter(|&i| c.freq_hz[i] >= lo && c.freq_hz[i] < hi)
+                    .collect();
+                if !idx.is_empty() {
+                    let rms = |h: &[num_complex::Complex64]| {
+                        (idx.iter().map(|&i| db(&h[i], &c.h[i]).powi(2)).sum::<f64>()
+                            / idx.len() as f64)
+                            .sqrt()
+                    };
+                    bands.push(BandError {
+                        position_m: g.position_m,
+                        channel: format!("{}→{}", c.input, c.output),
+                        band_hz: (lo, hi.min(fmax)),
+                        lines: idx.len(),
+                        rms_db_before: rms(&hb),
+                        rms_db_after: rms(&hu),
+                    });
+                }
+                lo = hi;
+            }
+            curves.push(FrfCurves {
+                position_m: g.position_m,
+                input: c.input.clone(),
+                output: c.output.clone(),
+                freq_hz: c.freq_hz.clone(),
+                measured: c.h.clone(),
+                baseline: hb,
+                updated: hu,
+            });
+        }
+    }
+    Ok((bands, curves))
 }

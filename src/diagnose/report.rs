@@ -2,7 +2,7 @@
 //! measured vs baseline vs updated frequencies per position, and the updated model.
 
 use super::{Diagnosis, Verdict};
-use crate::report::{write_atomic, xy_svg, ReportError, XySeries};
+use crate::report::{bode_svg, write_atomic, xy_svg, BodeSeries, ReportError, XySeries};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -28,6 +28,33 @@ pub fn write(d: &mut Diagnosis, dir: &Path) -> Result<(), ReportError> {
     })?;
     write_atomic(&json_path, json.as_bytes())?;
     plot(d, &dir.join("frequencies.svg"))?;
+    for c in &d.frf_curves {
+        let name = format!(
+            "frf_{:.0}mm_{}_{}.svg",
+            c.position_m * 1e3,
+            c.input.replace('.', "_"),
+            c.output.replace('.', "_")
+        );
+        let series = |label: &str, h: &[num_complex::Complex64], dashed: bool| BodeSeries {
+            label: label.into(),
+            freq_hz: c.freq_hz.clone(),
+            h: h.to_vec(),
+            dashed,
+        };
+        let mut all = vec![
+            series("measured", &c.measured, false),
+            series("baseline", &c.baseline, true),
+        ];
+        if d.verdict == Verdict::Named {
+            all.push(series("updated", &c.updated, false));
+        }
+        bode_svg(
+            &dir.join(name),
+            &format!("{} → {} at {:.0} mm", c.input, c.output, c.position_m * 1e3),
+            "SI",
+            &all,
+        )?;
+    }
     write_atomic(&dir.join("report.md"), markdown(d).as_bytes())
 }
 
@@ -189,6 +216,38 @@ pub fn markdown(d: &Diagnosis) -> String {
             opt(c.held_out_chi2_per_feature, 1.0, 2),
             c.parallel_to_best
         );
+    }
+    if !d.frf_bands.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## FRF-level error per octave band (rms of 20·log10 |H_model/H_measured|)\n"
+        );
+        let _ = writeln!(
+            s,
+            "Bode plots per position and channel pair: `frf_<mm>mm_<input>_<output>.svg`.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| position [mm] | channel | band [Hz] | lines | baseline [dB] | updated [dB] |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|");
+        for b in &d.frf_bands {
+            let _ = writeln!(
+                s,
+                "| {:.0} | {} | {:.0}–{:.0} | {} | {:.2} | {} |",
+                b.position_m * 1e3,
+                b.channel,
+                b.band_hz.0,
+                b.band_hz.1,
+                b.lines,
+                b.rms_db_before,
+                if d.verdict == Verdict::Named {
+                    format!("{:.2}", b.rms_db_after)
+                } else {
+                    "—".into()
+                }
+            );
+        }
     }
     if !d.not_tested.is_empty() {
         let _ = writeln!(s, "\n## Not tested by this linear diagnosis\n");

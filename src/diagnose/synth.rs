@@ -90,6 +90,7 @@ pub fn synthesize(
         modes: vec![],
         channels: vec![],
         band_hz: spec.band_hz,
+        frfs: vec![],
     };
     for (x, ms) in spec.positions.iter().zip(modes) {
         let listed = ms.iter().filter(|m| {
