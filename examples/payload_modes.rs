@@ -46,10 +46,6 @@ fn steel_block(mass: f64) -> MassProperties {
     }
 }
 
-fn share(m: &Mode, keys: &[&str]) -> f64 {
-    m.share(keys)
-}
-
 const FAMILIES: [&str; 5] = [
     "table axial-pitch",
     "motor axial-torsional",
@@ -62,19 +58,19 @@ fn family(modes: &[Mode], k: usize) -> f64 {
     let pick = match k {
         0 => modes
             .iter()
-            .find(|m| share(m, &["table.x", "table.pitch"]) > 0.35),
-        1 => modes
-            .iter()
-            .filter(|m| m.freq_hz < 700.0)
-            .max_by(|a, b| share(a, &["motor.rotation"]).total_cmp(&share(b, &["motor.rotation"]))),
+            .find(|m| m.share(&["table.x", "table.pitch"]) > 0.35),
+        1 => modes.iter().filter(|m| m.freq_hz < 700.0).max_by(|a, b| {
+            a.share(&["motor.rotation"])
+                .total_cmp(&b.share(&["motor.rotation"]))
+        }),
         2 => modes.iter().filter(|m| m.freq_hz > 700.0).max_by(|a, b| {
-            let s = |m: &Mode| share(m, &["motor.rotation", "screw.torsion"]);
+            let s = |m: &Mode| m.share(&["motor.rotation", "screw.torsion"]);
             s(a).total_cmp(&s(b))
         }),
         3 => modes
             .iter()
-            .find(|m| share(m, &["screw.lateral-y", "screw.lateral-z"]) > 0.5),
-        _ => modes.iter().find(|m| share(m, &["table.z"]) > 0.5),
+            .find(|m| m.share(&["screw.lateral-y", "screw.lateral-z"]) > 0.5),
+        _ => modes.iter().find(|m| m.share(&["table.z"]) > 0.5),
     };
     pick.map_or(f64::NAN, |m| m.freq_hz)
 }

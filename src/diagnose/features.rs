@@ -132,12 +132,9 @@ pub fn model_modes(
             // visibility: the mode's own term at its resonance over the whole FRF there (a
             // mode that makes up most of the response at its frequency shows as a peak,
             // whatever the level of the FRF elsewhere in the band)
-            let fd: Vec<f64> = a.modes.iter().map(|m| m.damped_freq_hz.max(1e-3)).collect();
             for (key, i, o) in &parsed {
-                let peaks = sys.mode_peaks(&a, i, o)?;
-                let h = sys.frf(&a, i, o, &fd)?;
-                for ((v, p), h) in vis.iter_mut().zip(&peaks).zip(&h) {
-                    v.insert(key.clone(), (p / h.norm().max(1e-300)).min(1.0));
+                for (v, x) in vis.iter_mut().zip(sys.mode_visibility(&a, i, o)?) {
+                    v.insert(key.clone(), x);
                 }
             }
             Ok(a.modes

@@ -52,11 +52,16 @@ pub enum MeasuredError {
 }
 
 fn header(path: &Path) -> Result<String, MeasuredError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ReportError::Read {
+    use std::io::BufRead;
+    let read_err = |e: std::io::Error| ReportError::Read {
         file: path.to_path_buf(),
         message: e.to_string(),
-    })?;
-    Ok(text.lines().next().unwrap_or("").trim().to_string())
+    };
+    let mut line = String::new();
+    std::io::BufReader::new(std::fs::File::open(path).map_err(read_err)?)
+        .read_line(&mut line)
+        .map_err(read_err)?;
+    Ok(line.trim().to_string())
 }
 
 /// Read every file (FRF or modal table) into one set of measured modes. FRF rows of all

@@ -929,7 +929,7 @@ fn separating(
                 .min_by(|x, y| {
                     let c = |n: &ModelMode| {
                         (n.freq_hz / m.freq_hz).ln().abs()
-                            + 0.2 * (1.0 - shares_cos(&m.parts, &n.parts))
+                            + 0.2 * (1.0 - pairing::cosine(&m.parts, &n.parts).unwrap_or(0.0))
                     };
                     c(x.1).total_cmp(&c(y.1))
                 })
@@ -960,23 +960,6 @@ fn separating(
         s += "; an added-mass test (a known mass fixed to the table) separates a mass from a stiffness directly";
     }
     Ok(s)
-}
-
-fn shares_cos(a: &BTreeMap<String, f64>, b: &BTreeMap<String, f64>) -> f64 {
-    let mut ab = 0.0;
-    let mut aa = 0.0;
-    let mut bb = 0.0;
-    for (k, x) in a {
-        let y = b.get(k).copied().unwrap_or(0.0);
-        ab += (x * y).max(0.0).sqrt();
-        aa += x;
-        bb += y;
-    }
-    if aa > 0.0 && bb > 0.0 {
-        ab / (aa * bb).sqrt()
-    } else {
-        0.0
-    }
 }
 
 /// The FRF-level comparison: every measured FRF against the baseline's and the updated

@@ -10,7 +10,9 @@ pub const VISIBLE: f64 = 0.02;
 /// Largest relative frequency distance of a pair.
 pub const MAX_DISTANCE: f64 = 0.25;
 
-fn cosine(a: &BTreeMap<String, f64>, b: &BTreeMap<String, f64>) -> Option<f64> {
+/// Cosine between two share maps taken as vectors of square roots (amplitude-like), over the
+/// keys both hold; None when they share no key or one is zero.
+pub(crate) fn cosine(a: &BTreeMap<String, f64>, b: &BTreeMap<String, f64>) -> Option<f64> {
     let keys: Vec<&String> = a.keys().filter(|k| b.contains_key(*k)).collect();
     if keys.is_empty() {
         return None;

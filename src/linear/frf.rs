@@ -113,10 +113,59 @@ impl ModalAnalysis {
     /// `|c_η,j b_η,j|·ω^order / (2ζω²)` of the nearest real mode is used.
     #[must_use]
     pub fn mode_peaks(&self, b_r: &DVector<f64>, c_r: &DVector<f64>, order: u8) -> Vec<f64> {
+        self.peaks_and_residues(b_r, c_r, order).0
+    }
+
+    /// Each listed mode's visibility in the FRF of `c_r` to `b_r`: its own term at its
+    /// resonance ([`ModalAnalysis::mode_peaks`]) over the whole FRF there, at most 1 (1: the
+    /// mode makes the response; ≪ 1: hidden by other modes). One residue computation serves
+    /// both (partial fractions); without them the FRF is solved directly.
+    pub fn mode_visibility(
+        &self,
+        b_r: &DVector<f64>,
+        c_r: &DVector<f64>,
+        order: u8,
+    ) -> Result<Vec<f64>, LinearError> {
+        let (peaks, res) = self.peaks_and_residues(b_r, c_r, order);
+        let fd: Vec<f64> = self
+            .modes
+            .iter()
+            .map(|m| m.damped_freq_hz.max(1e-3))
+            .collect();
+        let h: Vec<f64> = match res {
+            Some(r) => fd
+                .iter()
+                .map(|&f| {
+                    let om = 2.0 * std::f64::consts::PI * f;
+                    let iw = Complex64::new(0.0, om);
+                    let h: Complex64 = r.iter().zip(&self.s).map(|(r, s)| r / (iw - s)).sum();
+                    (h * iw.powi(i32::from(order))).norm()
+                })
+                .collect(),
+            None => self
+                .frf_rows(b_r, c_r, order, &fd)?
+                .iter()
+                .map(|h| h.norm())
+                .collect(),
+        };
+        Ok(peaks
+            .iter()
+            .zip(h)
+            .map(|(p, h)| (p / h.max(1e-300)).min(1.0))
+            .collect())
+    }
+
+    fn peaks_and_residues(
+        &self,
+        b_r: &DVector<f64>,
+        c_r: &DVector<f64>,
+        order: u8,
+    ) -> (Vec<f64>, Option<Vec<Complex64>>) {
         let b_eta = self.phi.transpose() * b_r;
         let c_eta = self.phi.transpose() * c_r;
         let res = self.residues(&b_eta, &c_eta);
-        self.modes
+        let peaks = self
+            .modes
             .iter()
             .map(|m| {
                 let s = self.s[m.index];
@@ -137,11 +186,24 @@ impl ModalAnalysis {
                     }
                 }
             })
-            .collect()
+            .collect();
+        (peaks, res)
     }
 }
 
 impl LinearSystem {
+    /// [`ModalAnalysis::mode_visibility`] for a channel pair.
+    pub fn mode_visibility(
+        &self,
+        modal: &ModalAnalysis,
+        input: &Channel,
+        output: &Channel,
+    ) -> Result<Vec<f64>, LinearError> {
+        let b = self.reduce_row(&input.row(self)?);
+        let c = self.reduce_row(&output.row(self)?);
+        modal.mode_visibility(&b, &c, output.order())
+    }
+
     /// [`ModalAnalysis::mode_peaks`] for a channel pair.
     pub fn mode_peaks(
         &self,
