@@ -44,7 +44,6 @@ use super::{Context, Element, NutInterface, Tangent};
 use crate::coords::SparseRow;
 use crate::model::{Effect, Range};
 use crate::screw::ScrewError;
-use nalgebra::DMatrix;
 
 /// The nut interface with an axial dead band (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
@@ -118,17 +117,10 @@ impl Element for Backlash {
         (0..d.len()).map(|i| self.ball(i, d[i], v[i]).0).collect()
     }
     fn tangent(&self, d: &[f64], v: &[f64]) -> Tangent {
-        let n = d.len();
-        let mut t = Tangent {
-            k: DMatrix::zeros(n, n),
-            c: DMatrix::zeros(n, n),
-        };
-        for i in 0..n {
+        Tangent::diagonal(d.len(), |i| {
             let (_, k, c) = self.ball(i, d[i], v[i]);
-            t.k[(i, i)] = k;
-            t.c[(i, i)] = c;
-        }
-        t
+            (k, c)
+        })
     }
     fn potential(&self, d: &[f64]) -> Option<f64> {
         Some(

@@ -79,6 +79,23 @@ pub struct Tangent {
     pub c: DMatrix<f64>,
 }
 
+impl Tangent {
+    /// The tangent of `n` uncoupled local coordinates: `(∂f_i/∂d_i, ∂f_i/∂ḋ_i)` of each on
+    /// the diagonal (ball-by-ball contact laws).
+    pub fn diagonal(n: usize, mut kc: impl FnMut(usize) -> (f64, f64)) -> Self {
+        let mut t = Tangent {
+            k: DMatrix::zeros(n, n),
+            c: DMatrix::zeros(n, n),
+        };
+        for i in 0..n {
+            let (k, c) = kc(i);
+            t.k[(i, i)] = k;
+            t.c[(i, i)] = c;
+        }
+        t
+    }
+}
+
 /// One physical effect acting between parts of the drive.
 pub trait Element: std::fmt::Debug + Send + Sync {
     /// A short name, e.g. `"thrust_bearing"`.

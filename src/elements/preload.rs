@@ -77,7 +77,6 @@ use super::{Context, Element, NutInterface, Tangent};
 use crate::coords::SparseRow;
 use crate::model::{Effect, PreloadSpec, Range};
 use crate::screw::ScrewError;
-use nalgebra::DMatrix;
 
 /// Hertz constant `c_h` [N/m^{3/2}] of a contact whose stiffness is `k_ref` [N/m] under the
 /// normal load `q_ref` \[N\]: from `k = 1.5·c_h^{2/3}·Q^{1/3}`, `c_h = (k_ref/1.5)^{3/2}/q_ref^{1/2}`.
@@ -291,17 +290,10 @@ impl Element for PreloadedNut {
         (0..d.len()).map(|i| self.ball(i, d[i], v[i]).0).collect()
     }
     fn tangent(&self, d: &[f64], v: &[f64]) -> Tangent {
-        let n = d.len();
-        let mut t = Tangent {
-            k: DMatrix::zeros(n, n),
-            c: DMatrix::zeros(n, n),
-        };
-        for i in 0..n {
+        Tangent::diagonal(d.len(), |i| {
             let (_, k, c) = self.ball(i, d[i], v[i]);
-            t.k[(i, i)] = k;
-            t.c[(i, i)] = c;
-        }
-        t
+            (k, c)
+        })
     }
     /// `Σ_i Q₀ δ_i + (2/5) c_h (max(p_i, 0)^{5/2} − δ₀^{5/2})` \[J\], zero at rest.
     fn potential(&self, d: &[f64]) -> Option<f64> {
