@@ -17,10 +17,9 @@
 //!
 //! `cargo run --release --example sweep`
 
-use feeddrive::excite::{BandLimitedRandom, Excitation, Welch, Window};
 use feeddrive::linear::{Channel, LinearDrive, LinearOptions};
 use feeddrive::report::{self, BodeSeries};
-use feeddrive::sim::{FeedDrive, SimOptions};
+use feeddrive::sim::RandomTest;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -71,7 +70,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = Path::new("out/sweep");
     let positions = [0.05, 0.2, 0.35];
     let n = N_FFT * (SETTLE + AVERAGED);
-    let fs = 1.0 / DT;
     // one progress bar per position (on stderr; hidden when it is not a terminal)
     let bars = MultiProgress::new();
     let style = ProgressStyle::with_template(
@@ -92,40 +90,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .zip(bar_of.par_iter())
         .map(|(&x, bar)| {
             let run = || -> Result<Peaks, AnyError> {
-                let noise = BandLimitedRandom::new(20.0, 1500.0, 0.3, 7)?
-                    .generate(fs, N_FFT)?
-                    .repeat(SETTLE + AVERAGED);
-                let mut d = FeedDrive::new(&model, x, &SimOptions::default())?;
-                // open loop, the drive's rigid-body mode wanders off (out of the travel at
-                // 50 mm; the noise starts at 20 Hz for the same reason): a weak position loop (3 Hz, ζ = 0.7 on the rotor + table inertia
-                // J = 4.65e-4 kg·m²) holds it, as a servo holds an axis in a test, and the
-                // noise fades in over 0.2 s; H1 from the applied torque is the open-loop FRF
-                let (wc, j) = (std::f64::consts::TAU * 3.0, 4.65e-4);
-                let (kp, kd) = (j * wc * wc, 2.0 * 0.7 * wc * j);
-                let mut u = Vec::with_capacity(n);
-                let mut y = Vec::with_capacity(n);
-                for (k, &nk) in noise.iter().enumerate() {
-                    let fade = (k as f64 * DT / 0.2).min(1.0);
-                    let uk = fade * nk
-                        - kp * d.output("motor.angle")?
-                        - kd * d.output("motor.angvel")?;
-                    y.push(d.output("motor.angle")?);
-                    d.set_input("motor.torque", uk)?;
-                    d.step(DT)?;
-                    u.push(uk);
-                    if k % 4096 == 4095 {
-                        bar.inc(4096);
-                    }
-                }
+                // the drive held by a weak position loop (3 Hz, as a servo holds an axis in a
+                // test: open loop its rigid-body mode wanders out of the travel; the noise
+                // starts at 20 Hz for the same reason), the noise faded in over 0.2 s; H1 from
+                // the applied torque is the open-loop FRF
+                let test = RandomTest {
+                    input: "motor.torque".into(),
+                    output: "motor.angle".into(),
+                    rms: 0.3,
+                    band_hz: (20.0, 1500.0),
+                    dt: DT,
+                    n_fft: N_FFT,
+                    settle: SETTLE,
+                    averaged: AVERAGED,
+                    hold_hz: 3.0,
+                    fade_s: 0.2,
+                    seed: 7,
+                };
+                let est = test.run(&model, x, &|k| bar.inc(k))?.band(20.0, 1000.0);
                 bar.finish();
-                // input u[k] is reached at the end of step k: the output one sample later;
-                // whole periods after the transient, rectangular window, no overlap
-                let skip = SETTLE * N_FFT;
-                let est = Welch::new(N_FFT)
-                    .with_window(Window::Rectangular)
-                    .with_overlap(0.0)
-                    .h1(fs, &u[skip - 1..n - 1], &y[skip..])?
-                    .band(20.0, 1000.0);
                 let lin = LinearDrive::new(&model, &LinearOptions::default())?;
                 let sys = lin.at(x)?;
                 let modal = sys.modes_below(0.0)?;

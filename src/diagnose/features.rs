@@ -42,6 +42,9 @@ pub struct MeasuredMode {
     /// Relative visibility per channel pair (peak height over the strongest peak of that
     /// pair in the band); empty when the data do not say (a modal table).
     pub visibility: BTreeMap<String, f64>,
+    /// Excitation level of the data the mode comes from (the `level` column: rms of the
+    /// input channel, SI units), if stated.
+    pub level: Option<f64>,
 }
 
 /// Measured modes, with the channel pairs and the band they come from.
@@ -57,6 +60,9 @@ pub struct MeasuredModes {
     /// FRF-level comparison per frequency band.
     #[serde(skip)]
     pub frfs: Vec<crate::report::FrfRow>,
+    /// Excitation level of each row of `frfs` (parallel to it; `None`: not stated).
+    #[serde(skip)]
+    pub frf_levels: Vec<Option<f64>>,
 }
 
 impl MeasuredModes {
@@ -67,6 +73,38 @@ impl MeasuredModes {
         p.sort_by(f64::total_cmp);
         p.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
         p
+    }
+    /// The distinct excitation levels stated, ascending (empty: none stated).
+    #[must_use]
+    pub fn levels(&self) -> Vec<f64> {
+        let mut l: Vec<f64> = self.modes.iter().filter_map(|m| m.level).collect();
+        l.sort_by(f64::total_cmp);
+        l.dedup_by(|a, b| same_level(*a, *b));
+        l
+    }
+    /// The data measured at excitation level `level` only (modes and FRF rows).
+    #[must_use]
+    pub fn at_level(&self, level: f64) -> MeasuredModes {
+        let keep = |l: Option<f64>| l.is_some_and(|l| same_level(l, level));
+        let (frfs, frf_levels) = self
+            .frfs
+            .iter()
+            .zip(&self.frf_levels)
+            .filter(|(_, l)| keep(**l))
+            .map(|(r, l)| (r.clone(), *l))
+            .unzip();
+        MeasuredModes {
+            modes: self
+                .modes
+                .iter()
+                .filter(|m| keep(m.level))
+                .cloned()
+                .collect(),
+            channels: self.channels.clone(),
+            band_hz: self.band_hz,
+            frfs,
+            frf_levels,
+        }
     }
     /// The modes at position `x`, ascending frequency.
     #[must_use]
@@ -79,6 +117,12 @@ impl MeasuredModes {
         v.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
         v
     }
+}
+
+/// Two stated excitation levels are the same (relative 1e-9).
+#[must_use]
+pub fn same_level(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
 /// One mode of a model at one position, as the diagnosis sees it.

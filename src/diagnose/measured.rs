@@ -39,6 +39,16 @@ pub enum MeasuredError {
         /// The header line.
         header: String,
     },
+    /// A `level` value is not a positive number.
+    #[error("{file}: line {line}: level = `{value}`; expected the excitation level, a number > 0 (rms of the input channel, SI units)")]
+    Level {
+        /// The file.
+        file: PathBuf,
+        /// Line (1-based, the header is line 1).
+        line: usize,
+        /// The value as written.
+        value: String,
+    },
     /// Two files give the same position and mode.
     #[error("{file}: mode {mode} at {position_m} m is also given by another file")]
     Duplicate {
@@ -64,23 +74,75 @@ fn header(path: &Path) -> Result<String, MeasuredError> {
     Ok(line.trim().to_string())
 }
 
+/// The optional `level` column of a CSV file (excitation level of each row), or `None` when
+/// the file has no such column.
+fn read_levels(path: &Path) -> Result<Option<Vec<f64>>, MeasuredError> {
+    let read_err = |e: csv::Error| ReportError::Read {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut r = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(read_err)?;
+    let Some(col) = r
+        .headers()
+        .map_err(read_err)?
+        .iter()
+        .position(|h| h == "level")
+    else {
+        return Ok(None);
+    };
+    let mut out = Vec::new();
+    for (i, rec) in r.records().enumerate() {
+        let rec = rec.map_err(read_err)?;
+        let text = rec.get(col).unwrap_or("");
+        match text.parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => out.push(v),
+            _ => {
+                return Err(MeasuredError::Level {
+                    file: path.to_path_buf(),
+                    line: i + 2,
+                    value: text.to_string(),
+                })
+            }
+        }
+    }
+    Ok(Some(out))
+}
+
 /// Read every file (FRF or modal table) into one set of measured modes. FRF rows of all
 /// files are pooled first, so that each position is identified once over every channel pair
-/// measured there (the channels share poles).
+/// measured there (the channels share poles) — once per excitation level when the files have
+/// a `level` column (rms of the input channel, SI units; data at several levels show
+/// nonlinear effects, see [`super::levels`]).
 pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, MeasuredError> {
     let mut out = MeasuredModes::default();
     let mut frf_rows = Vec::new();
+    let mut frf_levels: Vec<Option<f64>> = Vec::new();
     let mut first_frf: Option<PathBuf> = None;
-    let mut seen: BTreeMap<(i64, usize), PathBuf> = BTreeMap::new();
+    let mut seen: BTreeMap<(i64, usize, Option<u64>), PathBuf> = BTreeMap::new();
     for path in paths {
         let h = header(path)?;
         let cols: Vec<&str> = h.split(',').map(str::trim).collect();
         if cols.contains(&"re") && cols.contains(&"im") {
-            frf_rows.extend(read_frf_csv(path)?);
+            let rows = read_frf_csv(path)?;
+            match read_levels(path)? {
+                Some(l) => frf_levels.extend(l.into_iter().map(Some)),
+                None => frf_levels.extend(std::iter::repeat_n(None, rows.len())),
+            }
+            frf_rows.extend(rows);
             first_frf.get_or_insert_with(|| path.clone());
         } else if cols.contains(&"mode") && cols.contains(&"freq_hz") {
-            for r in identify::read_modal_table(path).map_err(MeasuredError::Table)? {
-                let key = ((r.position_m * 1e9).round() as i64, r.mode as usize);
+            let rows = identify::read_modal_table(path).map_err(MeasuredError::Table)?;
+            let levels = read_levels(path)?;
+            for (i, r) in rows.into_iter().enumerate() {
+                let level = levels.as_ref().and_then(|l| l.get(i).copied());
+                let key = (
+                    (r.position_m * 1e9).round() as i64,
+                    r.mode as usize,
+                    level.map(f64::to_bits),
+                );
                 if seen.insert(key, path.clone()).is_some() {
                     return Err(MeasuredError::Duplicate {
                         file: path.clone(),
@@ -95,6 +157,7 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
                     damping_ratio: r.damping_ratio,
                     freq_rel_sigma: None,
                     visibility: BTreeMap::new(),
+                    level,
                 });
             }
         } else {
@@ -109,14 +172,32 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
             file: file.clone(),
             source,
         };
-        let groups = identify::group_frf_rows(&frf_rows).map_err(ident_err)?;
+        // one identification per position and excitation level
+        let mut by_level: Vec<(Option<f64>, Vec<crate::report::FrfRow>)> = Vec::new();
+        for (r, l) in frf_rows.iter().zip(&frf_levels) {
+            let same = |x: &Option<f64>| match (x, l) {
+                (Some(a), Some(b)) => super::features::same_level(*a, *b),
+                (None, None) => true,
+                _ => false,
+            };
+            match by_level.iter_mut().find(|(x, _)| same(x)) {
+                Some((_, rows)) => rows.push(r.clone()),
+                None => by_level.push((*l, vec![r.clone()])),
+            }
+        }
+        let mut groups = Vec::new();
+        for (l, rows) in &by_level {
+            for g in identify::group_frf_rows(rows).map_err(ident_err)? {
+                groups.push((*l, g));
+            }
+        }
         let results: Vec<_> = groups
             .par_iter()
-            .map(|g| identify::identify_position(g, opts))
+            .map(|(l, g)| identify::identify_position(g, opts).map(|p| (*l, p)))
             .collect::<Result<_, _>>()
             .map_err(ident_err)?;
         let mut band = (f64::INFINITY, 0.0f64);
-        for g in &groups {
+        for (_, g) in &groups {
             for c in &g.channels {
                 let pair = (c.input.clone(), c.output.clone());
                 if !out.channels.contains(&pair) {
@@ -129,7 +210,8 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
         }
         out.band_hz = band;
         out.frfs = frf_rows;
-        for p in results {
+        out.frf_levels = frf_levels;
+        for (level, p) in results {
             for (k, m) in p.modes.iter().enumerate() {
                 out.modes.push(MeasuredMode {
                     position_m: p.position_m,
@@ -142,6 +224,7 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
                         .iter()
                         .map(|c| (c.channel.clone(), c.visibility.min(1.0)))
                         .collect(),
+                    level,
                 });
             }
         }
@@ -149,7 +232,8 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
     Ok(out)
 }
 
-/// The modal-table CSV text of measured modes (what `feeddrive synth --format modal` writes).
+/// The modal-table CSV text of measured modes (what `feeddrive synth --format modal` writes),
+/// with a `level` column when the modes state their excitation level.
 #[must_use]
 pub fn modal_table_csv(modes: &[MeasuredMode]) -> String {
     let rows: Vec<identify::ModalTableRow> = modes
@@ -161,5 +245,19 @@ pub fn modal_table_csv(modes: &[MeasuredMode]) -> String {
             damping_ratio: m.damping_ratio,
         })
         .collect();
-    identify::modal_table_csv(&rows)
+    let text = identify::modal_table_csv(&rows);
+    if modes.iter().all(|m| m.level.is_none()) {
+        return text;
+    }
+    // a `level` column after the table's own (rows in the same order)
+    let mut out = String::with_capacity(text.len() + 16 * modes.len());
+    for (i, line) in text.lines().enumerate() {
+        out.push_str(line);
+        match i.checked_sub(1).and_then(|k| modes.get(k)) {
+            None => out.push_str(",level"),
+            Some(m) => out.push_str(&m.level.map_or(String::new(), |l| format!(",{l:e}"))),
+        }
+        out.push('\n');
+    }
+    out
 }

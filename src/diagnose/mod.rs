@@ -24,10 +24,12 @@
 pub mod candidates;
 pub mod features;
 pub mod fit;
+pub mod levels;
 pub mod measured;
 pub mod pairing;
 pub mod report;
 pub mod synth;
+pub mod time_domain;
 
 use crate::linear::{LinearDrive, LinearError, LinearOptions};
 use crate::model::DriveModel;
@@ -48,6 +50,17 @@ pub enum DiagnoseError {
     /// No measured modes.
     #[error("the measured data hold no modes (need at least one mode at one position)")]
     NoData,
+    /// Some measured modes state an excitation level and some do not.
+    #[error("{with} measured modes state an excitation level (a `level` column) and {without} do not; give the level for every file or for none")]
+    MixedLevels {
+        /// Modes with a level.
+        with: usize,
+        /// Modes without.
+        without: usize,
+    },
+    /// The time-domain check failed.
+    #[error("time-domain check: {0}")]
+    TimeDomain(String),
     /// A candidate id is not known for this model.
     #[error("unknown candidate `{id}` for this model; expected one of: {expected}")]
     UnknownCandidate {
@@ -66,6 +79,13 @@ pub enum DiagnoseError {
         /// Travel end.
         max_m: f64,
     },
+}
+
+impl DiagnoseError {
+    /// A time-domain check failure from any error.
+    pub(crate) fn time_domain(e: impl std::fmt::Display) -> Self {
+        DiagnoseError::TimeDomain(e.to_string())
+    }
 }
 
 /// Settings of the statistics (defaults stated in the module docs).
@@ -90,6 +110,8 @@ pub struct DiagnoseOptions {
     pub max_effects: usize,
     /// Grid points per parameter before the Levenberg–Marquardt refinement (default 9).
     pub grid: usize,
+    /// The time-domain check of a level-dependent discrepancy ([`time_domain`]).
+    pub time_domain: time_domain::CheckOptions,
 }
 
 impl Default for DiagnoseOptions {
@@ -103,6 +125,7 @@ impl Default for DiagnoseOptions {
             explained_fraction: 0.7,
             max_effects: 3,
             grid: 9,
+            time_domain: time_domain::CheckOptions::default(),
         }
     }
 }
@@ -257,6 +280,11 @@ pub struct Diagnosis {
     /// The FRFs behind `frf_bands` (for the report's Bode plots).
     #[serde(skip)]
     pub frf_curves: Vec<FrfCurves>,
+    /// The comparison of excitation levels (data with a `level` column at two or more
+    /// levels).
+    pub level_dependence: Option<levels::LevelDependence>,
+    /// The time-domain check of each routed nonlinear candidate (when the levels disagree).
+    pub time_domain_checks: Vec<time_domain::TimeDomainCheck>,
     /// Path of the updated model file (set by the writer).
     pub updated_model: Option<String>,
     /// Statistics settings used.
@@ -449,6 +477,24 @@ pub fn diagnose(
     if measured.modes.is_empty() {
         return Err(DiagnoseError::NoData);
     }
+    let with = measured.modes.iter().filter(|m| m.level.is_some()).count();
+    if with > 0 && with < measured.modes.len() {
+        return Err(DiagnoseError::MixedLevels {
+            with,
+            without: measured.modes.len() - with,
+        });
+    }
+    // data at several levels: compared first; the linear diagnosis uses the highest level
+    let all_levels = measured;
+    let level_dependence = levels::compare(measured, opts);
+    let selected;
+    let measured = match &level_dependence {
+        Some(ld) => {
+            selected = measured.at_level(ld.used_level);
+            &selected
+        }
+        None => measured,
+    };
     let positions = measured.positions();
     let (lo, hi) = baseline.table.travel;
     for &x in &positions {
@@ -758,8 +804,8 @@ pub fn diagnose(
         .filter(|_| added.is_empty())
         .and_then(|(a, b)| separating(&prob, &current, a, b, opts).ok());
     let findings = findings(&prob, &e0, &e1);
-    let located = locate(&findings);
-    let updated = if verdict == Verdict::Named {
+    let mut located = locate(&findings);
+    let mut updated = if verdict == Verdict::Named {
         current
     } else {
         baseline.clone()
@@ -770,11 +816,63 @@ pub fn diagnose(
         gap_before
     };
     let (bands, curves) = frf_level(&prob, baseline, &updated, &measured.frfs)?;
+    let mut effects: Vec<String> = if verdict == Verdict::Named {
+        added.iter().map(|f| f.cand.id.clone()).collect()
+    } else {
+        vec![]
+    };
+    let mut ambiguous_with = if verdict == Verdict::Ambiguous {
+        ambiguous_with
+    } else {
+        vec![]
+    };
+    let (mut verdict, mut effect, mut separating_measurement) =
+        (verdict, effect, separating_measurement);
+    // level dependence: the nonlinear candidates checked in the time domain on the model of
+    // the linear diagnosis (the highest level), and the verdict completed with what they show
+    let mut time_domain_checks = Vec::new();
+    if let Some(ld) = level_dependence.as_ref().filter(|l| l.significant) {
+        located.extend(ld.summary.iter().skip(1).cloned());
+        time_domain_checks = time_domain::check(&updated, ld, all_levels, opts, &opts.time_domain)?;
+        evidence.extend(time_domain_checks.iter().map(|c| c.note.clone()));
+        let consistent: Vec<&time_domain::TimeDomainCheck> =
+            time_domain_checks.iter().filter(|c| c.consistent).collect();
+        match (consistent.as_slice(), verdict) {
+            ([one], Verdict::Named | Verdict::None) => {
+                if let Some(v) = one.best_value {
+                    if let Some(e) = crate::model::Effect::ALL
+                        .into_iter()
+                        .find(|e| e.id() == one.effect)
+                    {
+                        updated = time_domain::apply_nonlinear(&updated, e, v)?;
+                    }
+                }
+                if verdict == Verdict::None {
+                    effect.clone_from(&one.effect);
+                }
+                effects.push(one.effect.clone());
+                verdict = Verdict::Named;
+            }
+            ([], _) => {
+                evidence.push("no nonlinear candidate reproduces the level dependence in the time domain: it stays unexplained".into());
+                verdict = Verdict::Unexplained;
+                effect = "none".into();
+                effects.clear();
+            }
+            (many, _) if many.len() > 1 => {
+                ambiguous_with = many.iter().map(|c| c.effect.clone()).collect();
+                effect.clone_from(&ambiguous_with[0]);
+                separating_measurement = Some("data at a third, intermediate level, and the damping at each level: friction adds damping as it starts to slide, a nut that unloads does not, and backlash raises the frequencies with the level".into());
+                verdict = Verdict::Ambiguous;
+            }
+            _ => {}
+        }
+    }
     Ok(Diagnosis {
         verdict,
         effect,
-        effects: if verdict == Verdict::Named { added.iter().map(|f| f.cand.id.clone()).collect() } else { vec![] },
-        ambiguous_with: if verdict == Verdict::Ambiguous { ambiguous_with } else { vec![] },
+        effects,
+        ambiguous_with,
         separating_measurement,
         gap_metric: "rms relative frequency error over the measured modes (model/measured − 1; a mode without a partner counts as 25 %)".into(),
         gap_before,
@@ -787,11 +885,17 @@ pub fn diagnose(
         findings,
         located,
         evidence,
-        not_tested: NONLINEAR
-            .iter()
-            .filter(|e| !baseline.has(**e))
-            .map(|e| format!("{e}: level-dependent, not visible to a linear model; compare data at two or more excitation levels and check in the time domain (`feeddrive::sim`)"))
-            .collect(),
+        not_tested: if level_dependence.is_some() {
+            vec![]
+        } else {
+            NONLINEAR
+                .iter()
+                .filter(|e| !baseline.has(**e))
+                .map(|e| format!("{e}: level-dependent, not visible to a linear model; give data at two or more excitation levels (a `level` column) for a time-domain check"))
+                .collect()
+        },
+        level_dependence,
+        time_domain_checks,
         frf_bands: bands,
         frf_curves: curves,
         updated_model: None,

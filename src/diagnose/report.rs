@@ -249,6 +249,9 @@ pub fn markdown(d: &Diagnosis) -> String {
             );
         }
     }
+    if let Some(ld) = &d.level_dependence {
+        s.push_str(&super::levels::markdown(ld, &d.time_domain_checks));
+    }
     if !d.not_tested.is_empty() {
         let _ = writeln!(s, "\n## Not tested by this linear diagnosis\n");
         for l in &d.not_tested {

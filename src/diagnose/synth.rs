@@ -91,6 +91,7 @@ pub fn synthesize(
         channels: vec![],
         band_hz: spec.band_hz,
         frfs: vec![],
+        frf_levels: vec![],
     };
     for (x, ms) in spec.positions.iter().zip(modes) {
         let listed = ms.iter().filter(|m| {
@@ -104,6 +105,7 @@ pub fn synthesize(
                 damping_ratio: Some(m.damping_ratio),
                 freq_rel_sigma: Some(spec.freq_noise),
                 visibility: BTreeMap::new(),
+                level: None,
             });
         }
     }
@@ -148,4 +150,87 @@ pub fn synthesize_frf(
         }
     }
     Ok((truth, rows))
+}
+
+/// Time-domain "measured" FRFs at several excitation levels, for level-dependent (nonlinear)
+/// effects: the true model (`spec`'s scatter and linear hidden changes, then each of
+/// `nonlinear`'s effects switched on at its value with
+/// [`super::time_domain::apply_nonlinear`]) in a periodic-random test ([`RandomTest`]) on each
+/// of `spec.channels` at each of `spec.positions` and `levels` (the noise's rms over
+/// `spec.band_hz`), with the check's step and record settings; each line gets complex
+/// Gaussian noise of relative standard deviation `frf_noise`. Rows come with their level.
+///
+/// [`RandomTest`]: crate::sim::RandomTest
+pub fn synthesize_levels(
+    model: &DriveModel,
+    spec: &SynthSpec,
+    nonlinear: &[(crate::model::Effect, f64)],
+    levels: &[f64],
+    frf_noise: f64,
+    test: &super::time_domain::CheckOptions,
+) -> Result<(DriveModel, Vec<(crate::report::FrfRow, f64)>), DiagnoseError> {
+    use rayon::prelude::*;
+    let (mut truth, _) = synthesize(model, spec)?;
+    for (e, v) in nonlinear {
+        truth = super::time_domain::apply_nonlinear(&truth, *e, *v)?;
+    }
+    let runs: Vec<(f64, &ChannelPair, f64)> = spec
+        .positions
+        .iter()
+        .flat_map(|&x| {
+            spec.channels
+                .iter()
+                .flat_map(move |c| levels.iter().map(move |&l| (x, c, l)))
+        })
+        .collect();
+    let results: Vec<crate::excite::FrfEstimate> = runs
+        .par_iter()
+        .map(|(x, (i, o), l)| {
+            let t = super::time_domain::test_for(
+                &format!("{i}→{o}"),
+                *l,
+                spec.band_hz,
+                spec.band_hz,
+                test,
+                spec.seed,
+            );
+            t.run(&truth, *x, &|_| {})
+                .map_err(DiagnoseError::time_domain)
+        })
+        .collect::<Result<_, _>>()?;
+    let mut rng = SplitMix64::new(spec.seed ^ 0x5851_f42d_4c95_7f2d);
+    let mut rows = Vec::new();
+    for ((x, (i, o), l), est) in runs.iter().zip(results) {
+        for (f, h) in est.freq_hz.iter().zip(&est.h) {
+            let s = frf_noise * h.norm() / std::f64::consts::SQRT_2;
+            rows.push((
+                crate::report::FrfRow {
+                    position_m: *x,
+                    input: i.clone(),
+                    output: o.clone(),
+                    freq_hz: *f,
+                    re: h.re + s * rng.next_gaussian(),
+                    im: h.im + s * rng.next_gaussian(),
+                },
+                *l,
+            ));
+        }
+    }
+    Ok((truth, rows))
+}
+
+/// The FRF CSV text of rows with their excitation level (DESIGN.md's FRF table plus a `level`
+/// column), as `feeddrive synth --levels` writes it.
+#[must_use]
+pub fn frf_csv_with_levels(rows: &[(crate::report::FrfRow, f64)]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("position_m,input,output,freq_hz,re,im,level\n");
+    for (r, l) in rows {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{:e},{:e},{:e}",
+            r.position_m, r.input, r.output, r.freq_hz, r.re, r.im, l
+        );
+    }
+    s
 }

@@ -246,6 +246,9 @@ pub struct FeedDrive {
     pub(super) screw_angle: f64,
     pub(super) table6: Vector6<f64>,
     pub(super) rapier: Option<super::embed::RapierLink>,
+    /// Floor of the force scale of the Newton residual: 1e-9 m times the largest diagonal
+    /// stiffness [N].
+    force_floor: f64,
     /// Steps since the last energy check.
     since_check: usize,
     /// Linear steps since the equilibrium was last restored (see [`FeedDrive::step`]).
@@ -324,9 +327,11 @@ impl FeedDrive {
             screw_angle: 0.0,
             table6: Vector6::zeros(),
             rapier: None,
+            force_floor: 0.0,
             since_check: 0,
             since_refresh: 0,
         };
+        d.force_floor = 1e-9 * d.sys.k.diagonal().amax();
         d.step_matrices();
         d.update_physical();
         Ok(d)
@@ -690,7 +695,14 @@ impl FeedDrive {
             let fi = self.internal(&q1, &v1);
             let ma = &self.sys.m * &a1;
             let r = f1 - &ma - &fi;
-            let scale = f1.amax().max(ma.amax()).max(fi.amax()).max(1e-300);
+            // the scale has a floor: the force of a 1 nm deflection of the stiffest coordinate —
+            // at rest every force is zero, and an element's round-off (a preloaded nut's rest
+            // forces cancelling to 1e-11 N) must not count as a relative residual of 1
+            let scale = f1
+                .amax()
+                .max(ma.amax())
+                .max(fi.amax())
+                .max(self.force_floor);
             res_rel = r.amax() / scale;
             // converged at round-off, or when the residual stops falling below 1e-6
             if res_rel < 1e-12 || (it >= 2 && res_rel < 1e-6 && res_rel >= 0.5 * best) {
