@@ -64,10 +64,10 @@ fn hidden_friction_moves_the_modes_with_the_level_and_is_named_in_the_time_domai
         .find(|c| c.effect == "coulomb-friction")
         .unwrap();
     assert!(fr.consistent);
-    // the fitted Coulomb force: within a factor 1.5 of the hidden 30 N (the measured shift of
-    // 1 % has a standard uncertainty of 0.3 %, a third of it)
+    // the fitted Coulomb force: within 30 % of the hidden 30 N (the measured shift of 1 % has
+    // a standard uncertainty of 0.14 %, and the shift is about proportional to F_c)
     let v = fr.best_value.unwrap();
-    assert!(v > f_c / 1.5 && v < f_c * 1.5, "F_c = {v} N");
+    assert!((v / f_c - 1.0).abs() < 0.3, "F_c = {v} N");
     // the updated model has the friction at that value, and says so in the report
     assert!(d.updated.has(Effect::CoulombFriction));
     let spec = d.updated.friction.as_ref().unwrap();

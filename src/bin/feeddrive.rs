@@ -162,6 +162,18 @@ enum Cmd {
         /// Random seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Excitation levels (rms of each input channel, SI units), comma separated: FRFs from
+        /// periodic-random tests of the time-domain drive at each level, with a `level` column
+        /// (lines every 4.9 Hz, the test's resolution; `--df-hz` does not apply). Needed for
+        /// the level-dependent effects: `--hide coulomb-friction=30` [guideway Coulomb force,
+        /// N], `--hide backlash=2e-6` [dead band, m].
+        #[arg(long, value_delimiter = ',')]
+        levels: Vec<f64>,
+        /// Channel pairs `input>output`, comma separated (default: motor.torque>motor.angle
+        /// and table.force.{x,y,z}>table.disp.{x,y,z}). With `--levels` each pair is excited at
+        /// each level in its own units, so give pairs whose levels mean the same.
+        #[arg(long, value_delimiter = ',')]
+        channels: Vec<String>,
         /// Output CSV.
         #[arg(long)]
         out: PathBuf,
@@ -359,11 +371,14 @@ fn run(cli: Cli) -> Result<()> {
             noise,
             perturb,
             seed,
+            levels,
+            channels,
             out,
         } => {
             let mut base = load_model(&model)?;
             switch_off(&mut base, &without)?;
             let mut hidden = Vec::new();
+            let mut nonlinear = Vec::new();
             for h in &hide {
                 let (id, v) = h
                     .split_once('=')
@@ -372,7 +387,21 @@ fn run(cli: Cli) -> Result<()> {
                     .trim()
                     .parse()
                     .with_context(|| format!("--hide {h}: `{v}` is not a number"))?;
-                hidden.push((id.trim().to_string(), v));
+                let id = id.trim();
+                match feeddrive::model::Effect::ALL
+                    .into_iter()
+                    .find(|e| e.id() == id && diagnose::candidates::NONLINEAR.contains(e))
+                {
+                    Some(e) if levels.is_empty() => bail!(
+                        "--hide {h}: {} is level-dependent and does not show in a linear model; give --levels (e.g. --levels 0.01,1) for time-domain data",
+                        e.id()
+                    ),
+                    Some(e) => nonlinear.push((e, v)),
+                    None => hidden.push((id.to_string(), v)),
+                }
+            }
+            if let Some(l) = levels.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
+                bail!("--levels: {l} is not a level; expected rms values > 0 (SI units of the input channels)");
             }
             for (name, v) in [
                 ("--df-hz", df_hz),
@@ -386,7 +415,23 @@ fn run(cli: Cli) -> Result<()> {
             if !(from_hz > 0.0 && to_hz > from_hz && df_hz > 0.0) {
                 bail!("band {from_hz}–{to_hz} Hz with lines every {df_hz} Hz: expected 0 < from < to and df > 0");
             }
+            let mut pairs = Vec::new();
+            for c in &channels {
+                let (i, o) = c.split_once('>').with_context(|| {
+                    format!("--channels {c}: expected input>output, e.g. motor.torque>motor.angle")
+                })?;
+                for ch in [i, o] {
+                    feeddrive::linear::Channel::parse(ch.trim())
+                        .with_context(|| format!("--channels {c}"))?;
+                }
+                pairs.push((i.trim().to_string(), o.trim().to_string()));
+            }
             let spec = diagnose::synth::SynthSpec {
+                channels: if pairs.is_empty() {
+                    diagnose::features::default_channels()
+                } else {
+                    pairs
+                },
                 hidden,
                 positions: positions_mm.iter().map(|p| p * 1e-3).collect(),
                 band_hz: (from_hz, to_hz),
@@ -396,6 +441,28 @@ fn run(cli: Cli) -> Result<()> {
                 ..Default::default()
             };
             let text = match format.as_str() {
+                "frf" if !levels.is_empty() => {
+                    eprintln!(
+                        "time-domain tests: {} positions × {} channel pairs × {} levels …",
+                        spec.positions.len(),
+                        spec.channels.len(),
+                        levels.len()
+                    );
+                    diagnose::synth::frf_csv_with_levels(
+                        &diagnose::synth::synthesize_levels(
+                            &base,
+                            &spec,
+                            &nonlinear,
+                            &levels,
+                            noise,
+                            &diagnose::time_domain::CheckOptions::default(),
+                        )?
+                        .1,
+                    )
+                }
+                "modal" if !levels.is_empty() => {
+                    bail!("--levels gives FRFs from time-domain tests: use --format frf")
+                }
                 "frf" => {
                     report::frf_csv(&diagnose::synth::synthesize_frf(&base, &spec, df_hz, noise)?.1)
                 }

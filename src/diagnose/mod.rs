@@ -847,6 +847,15 @@ pub fn diagnose(
                         updated = time_domain::apply_nonlinear(&updated, e, v)?;
                     }
                 }
+                if let Some(p) = one.predicted_rel_shift {
+                    evidence.push(format!(
+                        "the level gap (shift between the levels, model − measured) of mode at {:.0} mm: {:.2} % before (a linear model shows none), {:.2} % with `{}`",
+                        one.position_m * 1e3,
+                        one.measured_rel_shift.abs() * 100.0,
+                        (p - one.measured_rel_shift).abs() * 100.0,
+                        one.effect
+                    ));
+                }
                 if verdict == Verdict::None {
                     effect.clone_from(&one.effect);
                 }

@@ -3,11 +3,11 @@
 //! For each routed nonlinear candidate (`coulomb-friction`, `backlash`, `nut-preload`), the
 //! drive with the candidate switched on is tested in the time domain exactly as the data were
 //! measured: a periodic-random test ([`RandomTest`]) at the measured input channel, at the
-//! lowest and the highest measured level (the noise's rms scaled to the test's band so that its
-//! spectral density matches the measurement's), the FRF identified with the same LSCF as the
-//! measured data. The candidate's one parameter (a Coulomb force, a dead band, a preload) is
+//! lowest and the highest measured level over the data's band, the FRF identified with the same
+//! LSCF as the measured data. The candidate's one parameter (a Coulomb force, a dead band, a preload) is
 //! scanned on a log grid, and the value whose predicted shift between the levels is closest to
-//! the measured one is refined twice by simulating the log-midpoints to its neighbours. A candidate is
+//! the measured one is refined twice by simulating the log-midpoints to its neighbours, then by
+//! interpolating between the two values that bracket the measured shift. A candidate is
 //! **consistent** when, at that value, (a) the predicted shift is within 3 σ of the measured
 //! shift and (b) the predicted frequency at the highest level is within 3 σ of the measured one
 //! (σ: measurement and the model tolerance) — a preload so low that the nut unloads moves the
@@ -211,9 +211,13 @@ fn simulated_freq(
     let Some(g) = groups.first() else {
         return Ok(None);
     };
+    // the same identification as the measured data
     let lines = est.freq_hz.len();
     let io = IdentifyOptions {
-        max_order: 24.min(lines.saturating_sub(2)).max(4),
+        max_order: IdentifyOptions::default()
+            .max_order
+            .min(lines.saturating_sub(2))
+            .max(4),
         ..IdentifyOptions::default()
     };
     let Ok(p) = identify::identify_position(g, &io) else {
@@ -316,11 +320,9 @@ fn check_one(
             1.25 * s.reference_freq_hz,
         )
     };
+    // the test as the data were measured: the data's band (within the step's Nyquist limit)
     let f_max = 0.45 / opts.dt;
-    let band = (
-        (0.6 * s.freq_hz.min(s.reference_freq_hz)).max(5.0),
-        (1.5 * s.freq_hz.max(s.reference_freq_hz)).min(f_max),
-    );
+    let band = (data_band.0.max(1.0), data_band.1.min(f_max));
     let t_low = test_for(&channel, s.level, data_band, band, opts, 11);
     let t_high = test_for(&channel, s.reference_level, data_band, band, opts, 11);
     let simulate = |v: f64| -> Result<Trial, DiagnoseError> {
@@ -392,6 +394,20 @@ fn check_one(
         trials.extend(more);
     }
     trials.sort_by(|a, b| a.value.total_cmp(&b.value));
+    // last, ln(value) interpolated between the two neighbours that bracket the measured shift
+    let bracket = trials
+        .windows(2)
+        .find_map(|w| match (w[0].rel_shift, w[1].rel_shift) {
+            (Some(a), Some(b)) if (a - target) * (b - target) < 0.0 => {
+                let u = (target - a) / (b - a);
+                Some((w[0].value.ln() * (1.0 - u) + w[1].value.ln() * u).exp())
+            }
+            _ => None,
+        });
+    if let Some(v) = bracket {
+        trials.push(simulate(v)?);
+        trials.sort_by(|a, b| a.value.total_cmp(&b.value));
+    }
     let best = trials
         .iter()
         .min_by(|a, b| dist(a).total_cmp(&dist(b)))
