@@ -204,6 +204,19 @@ pub enum UrdfError {
         /// That element's attributes.
         attributes: &'static str,
     },
+    /// A model field that cannot be written into the drive file exactly (see
+    /// [`super::write_updated`]); nothing is written then.
+    #[error("{at}: cannot write model field `{field}` = {value} into the file: {problem}")]
+    CannotWrite {
+        /// The element that would hold the field (file only if there is none).
+        at: Location,
+        /// Dotted model field, e.g. `table.mass.com`.
+        field: String,
+        /// The value that was to be written (JSON).
+        value: String,
+        /// Why it cannot be written and what can be.
+        problem: String,
+    },
     /// The assembled model fails validation.
     #[error("{at}: {source}{}", from_list(.from))]
     Model {

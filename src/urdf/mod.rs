@@ -15,6 +15,9 @@
 //! Joint types `floating`, `planar` and `spherical` are rejected. A revolute or prismatic joint
 //! needs its `<limit>` (URDF requires it; urdf-rs would lock the joint at `[0, 0]`).
 //!
+//! [`write_updated`] goes the other way: it writes a changed model (what `diagnose` found) back
+//! into the file it came from, keeping the rest of the text byte for byte.
+//!
 //! Every error on bad input is a [`UrdfError`] that names the file, line:column (where the
 //! element is known), the element or attribute, the value and what was expected; nothing in the
 //! loader panics on user input (`tests/urdf_errors.rs` has one test per case).
@@ -28,11 +31,13 @@ mod schema;
 mod sources;
 mod standard;
 mod tree;
+mod update;
 mod xml;
 
 pub use error::{Location, UrdfError};
 pub use rapier::{RapierHandles, RapierOptions};
 pub use tree::{Body, Tree};
+pub use update::{update_str, write_updated, ROUND_TRIP_TOLERANCE};
 
 use crate::model::DriveModel;
 use std::path::{Path, PathBuf};

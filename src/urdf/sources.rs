@@ -3,7 +3,7 @@
 //! elements, attributes, values and lines (`<nut helix_angle_deg="25"> at drive.urdf:230:5`).
 
 use super::error::{Location, UrdfError};
-use super::schema::SCHEMA;
+use super::schema::{BALL_SET, SCHEMA};
 use super::xml::{Doc, El};
 use crate::model::{DriveModel, ModelError};
 
@@ -40,12 +40,18 @@ fn element_text(e: &El, attrs: &[&str]) -> Place {
     Place { at, text }
 }
 
-/// The attribute of extension element `tag` that holds model leaf `leaf`.
-fn attribute(tag: &str, leaf: &str) -> Option<&'static str> {
+/// The attribute of extension element `tag` (or `ball_set`) that holds model leaf `leaf`: the
+/// leaf name plus a unit suffix, or a name from [`RENAMED`]. Also used by the writer
+/// ([`super::update`]), so that reading and writing share one map.
+pub(crate) fn attribute(tag: &str, leaf: &str) -> Option<&'static str> {
     if let Some((_, _, a)) = RENAMED.iter().find(|(t, l, _)| *t == tag && *l == leaf) {
         return Some(a);
     }
-    let attrs = SCHEMA.iter().find(|(t, _)| *t == tag)?.1;
+    let attrs = if tag == "ball_set" {
+        BALL_SET
+    } else {
+        SCHEMA.iter().find(|(t, _)| *t == tag)?.1
+    };
     attrs
         .iter()
         .find(|a| **a == leaf || a.strip_prefix(leaf).is_some_and(|r| r.starts_with('_')))
