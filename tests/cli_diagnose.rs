@@ -68,13 +68,30 @@ fn a_payload_hidden_in_frfs_is_named_and_written_out() {
     for field in ["position_m", "mode", "measured_hz", "model_hz"] {
         assert!(!f[field].is_null(), "a finding lacks `{field}`");
     }
-    // the updated model loads and carries the effect with its fitted mass
+    // the updated model is the drive file with the effect and its fitted mass written in
+    // (issue 4); it loads from DIR (meshes found) and agrees with the JSON copy
     let updated = j["updated_model"].as_str().unwrap();
+    assert!(updated.ends_with("updated_model.urdf"), "{updated}");
+    let from_urdf = feeddrive::urdf::load(updated, &Default::default())
+        .unwrap()
+        .model;
+    let json_path = j["updated_model_json"].as_str().unwrap();
     let m: feeddrive::model::DriveModel =
-        serde_json::from_str(&std::fs::read_to_string(updated).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(json_path).unwrap()).unwrap();
     assert!(m.has(feeddrive::model::Effect::PayloadMass));
-    let mass = m.payload.unwrap().mass.mass;
+    let mass = m.payload.as_ref().unwrap().mass.mass;
     assert!((mass / 5.0 - 1.0).abs() < 0.2, "fitted {mass} kg");
+    assert_eq!(from_urdf.effects, m.effects);
+    let (a, b) = (
+        serde_json::to_value(&from_urdf).unwrap(),
+        serde_json::to_value(&m).unwrap(),
+    );
+    assert!(
+        same(&a, &b),
+        "updated_model.urdf and updated_model.json differ"
+    );
+    let text = std::fs::read_to_string(updated).unwrap();
+    assert!(text.contains(" payload-mass\"/>") && text.contains("<robot name="));
     assert!(out.join("report.md").exists() && out.join("frequencies.svg").exists());
     // FRF level: per octave band, the updated model is closer to the data than the baseline
     // where the baseline was furthest off, and a Bode overlay exists per position and pair
@@ -109,7 +126,54 @@ fn a_payload_hidden_in_frfs_is_named_and_written_out() {
         .unwrap();
     assert!(o2.status.success());
     assert!(String::from_utf8_lossy(&o2.stdout).contains("verdict: None"));
+    // from a model JSON, only the JSON is written, and the report says so
+    let diag3 = dir.join("diag3");
+    let o3 = bin()
+        .args([
+            "diagnose",
+            "--model",
+            json_path,
+            "--measured",
+            data.to_str().unwrap(),
+        ])
+        .args(["--out", diag3.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o3.status.success());
+    assert!(String::from_utf8_lossy(&o3.stdout).contains("verdict: None"));
+    assert!(!diag3.join("updated_model.urdf").exists());
+    let report = std::fs::read_to_string(diag3.join("report.md")).unwrap();
+    assert!(report.contains("came from a model JSON"), "{report}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Leaf-by-leaf equality of two JSON values, numbers to a relative 1e-12 (of the number, or of
+/// the largest entry of its array).
+fn same(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    use serde_json::Value::*;
+    fn go(a: &serde_json::Value, b: &serde_json::Value, scale: f64) -> bool {
+        match (a, b) {
+            (Object(x), Object(y)) => {
+                x.len() == y.len()
+                    && x.iter()
+                        .all(|(k, v)| y.get(k).is_some_and(|w| go(v, w, 0.0)))
+            }
+            (Array(x), Array(y)) => {
+                let s = x
+                    .iter()
+                    .chain(y)
+                    .filter_map(|v| v.as_f64())
+                    .fold(0.0, |m: f64, v| m.max(v.abs()));
+                x.len() == y.len() && x.iter().zip(y).all(|(v, w)| go(v, w, s))
+            }
+            (Number(p), Number(q)) => {
+                let (p, q) = (p.as_f64().unwrap(), q.as_f64().unwrap());
+                (p - q).abs() <= 1e-12 * p.abs().max(q.abs()).max(scale)
+            }
+            _ => a == b,
+        }
+    }
+    go(a, b, 0.0)
 }
 
 #[test]

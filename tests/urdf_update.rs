@@ -200,7 +200,10 @@ fn round_trip(name: &str) {
     let dir = path.parent().unwrap();
     let model = urdf::load(&path, &opts()).unwrap().model;
     // unchanged model: unchanged text
-    assert_eq!(urdf::write_updated(&path, &model, &opts()).unwrap(), src);
+    assert_eq!(
+        urdf::write_updated(&path, &path, &model, &opts()).unwrap(),
+        src
+    );
     let mut seen = BTreeSet::new();
     // every candidate of the file's model, and each effect the file has on, switched off first
     // (the `--without` route) so that it is a candidate too
@@ -218,7 +221,7 @@ fn round_trip(name: &str) {
             let v = value(&c);
             let updated = apply(baseline, &c, &[v]);
             let what = format!("{name}: {} = {v}", c.id);
-            let out = urdf::write_updated(&path, &updated, &opts())
+            let out = urdf::write_updated(&path, &path, &updated, &opts())
                 .unwrap_or_else(|e| panic!("{what}: {e}"));
             let back = urdf::load_from_str(&out, &path, dir, &opts())
                 .unwrap_or_else(|e| panic!("{what}: the written file does not load: {e}"));
@@ -283,7 +286,7 @@ fn an_effect_element_the_file_lacks_is_added_before_effects() {
         .find(|c| c.id == "payload-mass")
         .unwrap();
     let updated = apply(&model, &c, &[7.3]);
-    let out = urdf::update_str(&text, &path, dir, &updated, &opts()).unwrap();
+    let out = urdf::update_str(&text, &path, dir, dir, &updated, &opts()).unwrap();
     let back = urdf::load_from_str(&out, &path, dir, &opts())
         .unwrap()
         .model;
@@ -313,7 +316,7 @@ fn an_effect_switched_off_is_removed_from_the_list() {
     let src = std::fs::read_to_string(&path).unwrap();
     let mut m = urdf::load(&path, &opts()).unwrap().model;
     m.effects.disable(Effect::BearingCompliance);
-    let out = urdf::write_updated(&path, &m, &opts()).unwrap();
+    let out = urdf::write_updated(&path, &path, &m, &opts()).unwrap();
     let back = urdf::load_from_str(&out, &path, path.parent().unwrap(), &opts()).unwrap();
     assert_same_model(&back.model, &m, "bearing-compliance off");
     assert!(!out.contains("bearing-compliance"));
@@ -322,7 +325,7 @@ fn an_effect_switched_off_is_removed_from_the_list() {
 }
 
 fn cannot_write(m: &DriveModel) -> (String, String) {
-    match urdf::write_updated(file("feed_drive.urdf"), m, &opts()) {
+    match urdf::write_updated(file("feed_drive.urdf"), file("feed_drive.urdf"), m, &opts()) {
         Err(e @ UrdfError::CannotWrite { .. }) => {
             let UrdfError::CannotWrite { field, .. } = &e else {
                 unreachable!()
@@ -372,7 +375,13 @@ fn a_change_the_file_cannot_hold_is_an_error_naming_the_field() {
     // an invalid model is refused before anything is written
     let mut m = base;
     m.nut.ball_stiffness = -1.0;
-    let e = urdf::write_updated(file("feed_drive.urdf"), &m, &opts()).unwrap_err();
+    let e = urdf::write_updated(
+        file("feed_drive.urdf"),
+        file("feed_drive.urdf"),
+        &m,
+        &opts(),
+    )
+    .unwrap_err();
     assert!(matches!(e, UrdfError::Model { .. }), "{e}");
 }
 
@@ -404,7 +413,7 @@ fn other_parameters_round_trip_too() {
     });
     m.backlash = Some(BacklashSpec { width: 3e-6 });
     m.effects.enable(Effect::Backlash);
-    let out = urdf::write_updated(&path, &m, &opts()).unwrap();
+    let out = urdf::write_updated(&path, &path, &m, &opts()).unwrap();
     let back = urdf::load_from_str(&out, &path, path.parent().unwrap(), &opts()).unwrap();
     assert_same_model(&back.model, &m, "other parameters");
     let (changed, added) = text_changes(&src, &out, "other parameters");
@@ -428,4 +437,27 @@ fn other_parameters_round_trip_too() {
     assert!(out.contains(
         "<motor link=\"motor_rotor\" joint=\"motor_joint\" damping_nms_per_rad=\"0.00125\"/>"
     ));
+}
+
+#[test]
+fn written_elsewhere_the_meshes_are_still_found() {
+    // diagnose writes DIR/updated_model.urdf: the relative mesh names are rebased onto DIR
+    // (checked by loading the file there, with its meshes read)
+    let path = file("feed_drive.urdf");
+    let src = std::fs::read_to_string(&path).unwrap();
+    let dir = std::env::temp_dir().join(format!("feeddrive_urdf_update_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let target = dir.join("updated_model.urdf");
+    let mut m = urdf::load(&path, &opts()).unwrap().model;
+    m.coupling.torsional_stiffness *= 0.61;
+    let out = urdf::write_updated(&path, &target, &m, &opts()).unwrap();
+    std::fs::write(&target, &out).unwrap();
+    let back = urdf::load(&target, &opts()).unwrap();
+    assert_same_model(&back.model, &m, "written elsewhere");
+    let (changed, _) = text_changes(&src, &out, "written elsewhere");
+    assert_eq!(
+        changed,
+        BTreeSet::from(["torsional_nm_per_rad".to_string(), "filename".to_string()])
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -103,8 +103,8 @@ enum Cmd {
         out: Option<PathBuf>,
     },
     /// Find where the model and measured data disagree, name the missing effect, add it and
-    /// show the gap shrink (writes diagnosis.json, report.md, frequencies.svg and the updated
-    /// model into --out).
+    /// show the gap shrink (writes diagnosis.json, report.md, frequencies.svg, Bode plots and
+    /// the updated model, updated_model.urdf and updated_model.json, into --out).
     Diagnose {
         /// Drive file: URDF with a <feed_drive> extension, or a model JSON written by diagnose.
         #[arg(long, default_value = "urdf/feed_drive.urdf")]
@@ -168,9 +168,14 @@ enum Cmd {
     },
 }
 
+/// Is `path` a model JSON (as `diagnose` writes it) rather than a URDF?
+fn is_model_json(path: &std::path::Path) -> bool {
+    path.extension().is_some_and(|e| e == "json")
+}
+
 /// A drive model from a URDF file or from a model JSON (as `diagnose` writes it).
 fn load_model(path: &std::path::Path) -> Result<feeddrive::model::DriveModel> {
-    if path.extension().is_some_and(|e| e == "json") {
+    if is_model_json(path) {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("{}: cannot read", path.display()))?;
         let m: feeddrive::model::DriveModel = serde_json::from_str(&text)
@@ -334,7 +339,8 @@ fn run(cli: Cli) -> Result<()> {
                 ..Default::default()
             };
             let mut d = diagnose::diagnose(&baseline, &data, &opts)?;
-            diagnose::report::write(&mut d, &out)?;
+            let source = (!is_model_json(&model)).then_some(model.as_path());
+            diagnose::report::write(&mut d, &out, source)?;
             println!(
                 "verdict: {:?}, effect: {}, gap {:.2} % -> {:.2} % ({} modes at {} positions, {:.1} s)",
                 d.verdict,

@@ -257,8 +257,11 @@ pub struct Diagnosis {
     /// The FRFs behind `frf_bands` (for the report's Bode plots).
     #[serde(skip)]
     pub frf_curves: Vec<FrfCurves>,
-    /// Path of the updated model file (set by the writer).
+    /// Path of the updated model file (set by the writer): `updated_model.urdf` when the model
+    /// came from a URDF, else `updated_model.json`.
     pub updated_model: Option<String>,
+    /// Path of the updated model as JSON (set by the writer, always written).
+    pub updated_model_json: Option<String>,
     /// Statistics settings used.
     pub options: DiagnoseOptions,
     /// The updated model.
@@ -795,6 +798,7 @@ pub fn diagnose(
         frf_bands: bands,
         frf_curves: curves,
         updated_model: None,
+        updated_model_json: None,
         options: opts.clone(),
         updated,
     })

@@ -1,15 +1,24 @@
 //! Writing a diagnosis: `diagnosis.json` (the interface), `report.md` (for people), plots of
-//! measured vs baseline vs updated frequencies per position, and the updated model.
+//! measured vs baseline vs updated frequencies per position, and the updated model (as a copy of
+//! the drive file with the changes written in, and as JSON).
 
 use super::{Diagnosis, Verdict};
 use crate::report::{bode_svg, write_atomic, xy_svg, BodeSeries, ReportError, XySeries};
+use crate::urdf::{self, UrdfOptions};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Write `diagnosis.json`, `report.md`, `frequencies.svg` and `updated_model.json` into
-/// `dir` (created if missing), each atomically. Sets `d.updated_model`.
-pub fn write(d: &mut Diagnosis, dir: &Path) -> Result<(), ReportError> {
+/// Write `diagnosis.json`, `report.md`, `frequencies.svg`, the Bode overlays and the updated
+/// model into `dir` (created if missing), each atomically.
+///
+/// The updated model is always written as `updated_model.json` (`d.updated_model_json`).
+/// When the baseline came from a drive file, `source` names it, and `updated_model.urdf` is
+/// that file with the changes written in ([`urdf::write_updated`]: the effect switched on, its
+/// fitted parameters, the rest of the text kept); `d.updated_model` then points at the URDF,
+/// else at the JSON. If the URDF cannot be written exactly, every other file is still written
+/// (the report says why) and the error is returned.
+pub fn write(d: &mut Diagnosis, dir: &Path, source: Option<&Path>) -> Result<(), ReportError> {
     std::fs::create_dir_all(dir).map_err(|source| ReportError::Write {
         file: dir.to_path_buf(),
         source,
@@ -20,7 +29,34 @@ pub fn write(d: &mut Diagnosis, dir: &Path) -> Result<(), ReportError> {
         message: e.to_string(),
     })?;
     write_atomic(&model_path, model_json.as_bytes())?;
-    d.updated_model = Some(model_path.display().to_string());
+    d.updated_model_json = Some(model_path.display().to_string());
+    d.updated_model = d.updated_model_json.clone();
+    let urdf_path = dir.join("updated_model.urdf");
+    let mut urdf_error = None;
+    let note = match source {
+        Some(src) => {
+            match urdf::write_updated(src, &urdf_path, &d.updated, &UrdfOptions::default()) {
+                Ok(text) => {
+                    write_atomic(&urdf_path, text.as_bytes())?;
+                    d.updated_model = Some(urdf_path.display().to_string());
+                    format!(
+                        "`updated_model.urdf` is `{}` with the changes written in (edited in \
+                         place; an added effect element is marked `added by feeddrive \
+                         diagnose`).",
+                        src.display()
+                    )
+                }
+                Err(e) => {
+                    let note = format!("No `updated_model.urdf` was written: {e}.");
+                    urdf_error = Some(e);
+                    note
+                }
+            }
+        }
+        None => "No `updated_model.urdf` is written: the model came from a model JSON, which \
+                 `--model` accepts again."
+            .into(),
+    };
     let json_path = dir.join("diagnosis.json");
     let json = serde_json::to_string_pretty(d).map_err(|e| ReportError::Plot {
         file: json_path.clone(),
@@ -55,7 +91,15 @@ pub fn write(d: &mut Diagnosis, dir: &Path) -> Result<(), ReportError> {
             &all,
         )?;
     }
-    write_atomic(&dir.join("report.md"), markdown(d).as_bytes())
+    let md = format!("{}{note}\n", markdown(d));
+    write_atomic(&dir.join("report.md"), md.as_bytes())?;
+    match urdf_error {
+        Some(e) => Err(ReportError::UpdatedModel {
+            file: urdf_path,
+            source: Box::new(e),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Measured (markers), baseline (dashed) and updated (solid) frequency of every measured mode
@@ -255,8 +299,14 @@ pub fn markdown(d: &Diagnosis) -> String {
             let _ = writeln!(s, "* {l}");
         }
     }
-    if let Some(p) = &d.updated_model {
-        let _ = writeln!(s, "\nUpdated model: `{p}`");
+    match (&d.updated_model, &d.updated_model_json) {
+        (Some(p), Some(j)) if p != j => {
+            let _ = writeln!(s, "\nUpdated model: `{p}` (also as JSON: `{j}`).");
+        }
+        (Some(p), _) => {
+            let _ = writeln!(s, "\nUpdated model: `{p}`.");
+        }
+        _ => {}
     }
     s
 }

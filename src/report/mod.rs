@@ -36,6 +36,17 @@ pub enum ReportError {
         /// The cause.
         message: String,
     },
+    /// The updated model could not be written into a copy of its drive file (the other
+    /// result files are written).
+    #[error(
+        "{file}: cannot write the updated model as a URDF (updated_model.json holds it): {source}"
+    )]
+    UpdatedModel {
+        /// The URDF that was to be written.
+        file: PathBuf,
+        /// Why.
+        source: Box<crate::urdf::UrdfError>,
+    },
     /// A plot could not be drawn.
     #[error("plot {file}: {message}")]
     Plot {

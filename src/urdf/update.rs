@@ -17,6 +17,9 @@
 //! * `motor.inertia` (polar inertia of the links fixed to the rotor): the `<inertia>` of each of
 //!   those links scaled by the factor that gives the new value (their masses stay).
 //!
+//! Mesh file names relative to the source file are rewritten to name the same files from
+//! where the result is saved (nothing changes when it replaces the source).
+//!
 //! Numbers are written in Rust's shortest round-trip form (`{}` or `{:e}`, whichever is
 //! shorter). Every result is checked before it is returned: the edited text is loaded again and
 //! its model must equal the updated one leaf by leaf to a relative [`ROUND_TRIP_TOLERANCE`].
@@ -34,7 +37,7 @@ use crate::model::{DriveModel, Effect, EffectSet, MassProperties, PayloadSpec};
 use roxmltree::Node;
 use serde_json::Value;
 use std::ops::Range;
-use std::path::Path;
+use std::path::{Component, Path, PathBuf};
 use std::sync::Arc;
 
 /// Relative tolerance of the read-back check: a number of the written file's model may differ
@@ -42,28 +45,37 @@ use std::sync::Arc;
 /// of the vector or matrix it belongs to.
 pub const ROUND_TRIP_TOLERANCE: f64 = 1e-12;
 
-/// The text of drive file `path` with `updated` written in (see the module doc); `updated`
-/// is compared with the model the file itself gives. Nothing is written to disk.
+/// The text of drive file `source` with `updated` written in (see the module doc), to be saved
+/// as `target` (which may be `source` itself); `updated` is compared with the model `source`
+/// gives. Nothing is written to disk. `target`'s directory must exist: the result is checked by
+/// loading it as if it were there.
 pub fn write_updated(
-    path: impl AsRef<Path>,
+    source: impl AsRef<Path>,
+    target: impl AsRef<Path>,
     updated: &DriveModel,
     opts: &UrdfOptions,
 ) -> Result<String, UrdfError> {
-    let path = path.as_ref();
+    let path = source.as_ref();
     let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
         file: path.to_path_buf(),
         source,
     })?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    update_str(&text, path, &dir, updated, opts)
+    let target_dir = target
+        .as_ref()
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    update_str(&text, path, &dir, &target_dir, updated, opts)
 }
 
-/// [`write_updated`] on a drive file's text; `file` names it in errors, `dir` resolves mesh
-/// files (as in [`super::load_from_str`]).
+/// [`write_updated`] on a drive file's text; `file` names it in errors, `dir` resolves its
+/// mesh files (as in [`super::load_from_str`]), `target_dir` is where the result will be saved.
 pub fn update_str(
     text: &str,
     file: &Path,
     dir: &Path,
+    target_dir: &Path,
     updated: &DriveModel,
     opts: &UrdfOptions,
 ) -> Result<String, UrdfError> {
@@ -105,8 +117,9 @@ pub fn update_str(
     let mut paths = Vec::new();
     diff(&a, &b, &mut Vec::new(), &mut paths);
     w.write(&paths, updated, &b)?;
+    w.rebase_meshes(dir, target_dir)?;
     let out = w.apply()?;
-    read_back(&out, file, dir, updated, opts, &doc)?;
+    read_back(&out, file, target_dir, updated, opts, &doc)?;
     Ok(out)
 }
 
@@ -786,6 +799,63 @@ impl<'a, 'i> Writer<'_, 'a, 'i> {
         Ok(())
     }
 
+    /// Mesh file names relative to the source's directory `dir`, rewritten relative to
+    /// `target_dir` (absolute if the two share no root), so that they name the same files.
+    fn rebase_meshes(&mut self, dir: &Path, target_dir: &Path) -> Result<(), UrdfError> {
+        let here = |d: &Path| {
+            if d.as_os_str().is_empty() {
+                PathBuf::from(".")
+            } else {
+                d.to_path_buf()
+            }
+        };
+        let canonical = |d: &Path| {
+            d.canonicalize().map_err(|source| UrdfError::Io {
+                file: d.to_path_buf(),
+                source,
+            })
+        };
+        let (from, to) = (canonical(&here(dir))?, canonical(&here(target_dir))?);
+        if from == to {
+            return Ok(());
+        }
+        let meshes: Vec<Node> = self
+            .doc
+            .doc
+            .descendants()
+            .filter(|n| n.has_tag_name("mesh"))
+            .collect();
+        for m in meshes {
+            let Some(name) = m.attribute("filename") else {
+                continue;
+            };
+            let (scheme, f) = match name.strip_prefix("file://") {
+                Some(f) => ("file://", f),
+                None if name.contains("://") => continue, // not a file (rejected by the loader)
+                None => ("", name),
+            };
+            if Path::new(f).is_absolute() {
+                continue;
+            }
+            let abs = from.join(f);
+            let abs = abs.canonicalize().unwrap_or(abs);
+            let new = relative(&abs, &to).unwrap_or(abs);
+            let Some(new) = new.to_str() else {
+                return Err(self.cannot(
+                    Some(m),
+                    "mesh filename",
+                    &Value::String(name.into()),
+                    format!("{} is not a UTF-8 path", new.display()),
+                ));
+            };
+            let new = format!("{scheme}{}", new.replace(std::path::MAIN_SEPARATOR, "/"));
+            if new != name {
+                self.set(m, "filename", new);
+            }
+        }
+        Ok(())
+    }
+
     /// The text with every edit applied (edits never overlap: each one is an attribute value,
     /// or an insertion between attributes or before `<effects>`).
     fn apply(mut self) -> Result<String, UrdfError> {
@@ -808,6 +878,24 @@ impl<'a, 'i> Writer<'_, 'a, 'i> {
         out.push_str(&self.text[pos..]);
         Ok(out)
     }
+}
+
+/// `path` relative to directory `from` (both absolute); `None` if they share no root.
+fn relative(path: &Path, from: &Path) -> Option<PathBuf> {
+    let p: Vec<Component> = path.components().collect();
+    let d: Vec<Component> = from.components().collect();
+    let common = p.iter().zip(&d).take_while(|(a, b)| a == b).count();
+    if common == 0 {
+        return None;
+    }
+    let mut r = PathBuf::new();
+    for _ in common..d.len() {
+        r.push("..");
+    }
+    for c in &p[common..] {
+        r.push(c);
+    }
+    Some(r)
 }
 
 #[cfg(test)]
@@ -838,6 +926,14 @@ mod tests {
         assert_eq!(number(0.25), "0.25");
         assert_eq!(number(1.37e8), "1.37e8");
         assert_eq!(number(32.0), "32");
+    }
+
+    #[test]
+    fn relative_paths_climb_to_the_common_directory() {
+        let r = relative(Path::new("/a/b/meshes/nut.obj"), Path::new("/a/c/d")).unwrap();
+        assert_eq!(r, Path::new("../../b/meshes/nut.obj"));
+        let r = relative(Path::new("/a/b/x.obj"), Path::new("/a/b")).unwrap();
+        assert_eq!(r, Path::new("x.obj"));
     }
 
     #[test]
