@@ -461,3 +461,34 @@ fn written_elsewhere_the_meshes_are_still_found() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_preload_without_its_reference_keeps_it() {
+    // `<preload preload_n="500"/>`: the reference preload defaults to 500 N (preload +
+    // residual). diagnose's nut-preload keeps the reference and fits the preload, so the
+    // written element must now state the reference, which it lacked
+    let path = file("feed_drive.urdf");
+    let src = std::fs::read_to_string(&path).unwrap();
+    let at = src.find("    <effects enabled=").unwrap();
+    let text = format!(
+        "{}    <preload preload_n=\"500\"/>\n{}",
+        &src[..at],
+        &src[at..]
+    );
+    let dir = path.parent().unwrap();
+    let model = urdf::load_from_str(&text, &path, dir, &opts())
+        .unwrap()
+        .model;
+    assert_eq!(model.preload.as_ref().unwrap().reference_preload, 500.0);
+    let c = candidates(&model)
+        .into_iter()
+        .find(|c| c.id == "nut-preload")
+        .unwrap();
+    let updated = apply(&model, &c, &[230.0]);
+    let out = urdf::update_str(&text, &path, dir, dir, &updated, &opts()).unwrap();
+    let back = urdf::load_from_str(&out, &path, dir, &opts())
+        .unwrap()
+        .model;
+    assert_same_model(&back, &updated, "preload without reference");
+    assert!(out.contains("<preload preload_n=\"230\" reference_preload_n=\"500\"/>"));
+}

@@ -512,12 +512,35 @@ impl<'a, 'i> Writer<'_, 'a, 'i> {
                 self.payload(b, u, upj)?;
             }
         }
+        self.preload_reference(up, upj);
         // in the schema's order
         inserted.sort_by_key(|t| EFFECT_ELEMENTS.iter().position(|(e, _)| e == t));
         for tag in inserted {
             self.insert_element(tag, up, upj)?;
         }
         Ok(())
+    }
+
+    /// A file's `<preload>` without `reference_preload_n` has the reference `preload_n +
+    /// residual_preload_n` (extension.rs); if the updated values break that, write it.
+    fn preload_reference(&mut self, up: &DriveModel, upj: &Value) {
+        let (Some(node), Some(p)) = (self.child(self.fd, "preload"), &up.preload) else {
+            return;
+        };
+        if node.attribute("reference_preload_n").is_none()
+            && p.reference_preload != p.preload + p.residual_preload
+        {
+            let v = value_at(
+                upj,
+                &[
+                    Seg::Key("preload".into()),
+                    Seg::Key("reference_preload".into()),
+                ],
+            );
+            if let Some(text) = attr_text("reference_preload_n", v) {
+                self.set(node, "reference_preload_n", text);
+            }
+        }
     }
 
     /// Write model leaf `leaf` of element `tag` into `node`.
