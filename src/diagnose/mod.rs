@@ -285,8 +285,11 @@ pub struct Diagnosis {
     pub level_dependence: Option<levels::LevelDependence>,
     /// The time-domain check of each routed nonlinear candidate (when the levels disagree).
     pub time_domain_checks: Vec<time_domain::TimeDomainCheck>,
-    /// Path of the updated model file (set by the writer).
+    /// Path of the updated model file (set by the writer): `updated_model.urdf` when the model
+    /// came from a URDF, else `updated_model.json`.
     pub updated_model: Option<String>,
+    /// Path of the updated model as JSON (set by the writer, always written).
+    pub updated_model_json: Option<String>,
     /// Statistics settings used.
     pub options: DiagnoseOptions,
     /// The updated model.
@@ -908,6 +911,7 @@ pub fn diagnose(
         frf_bands: bands,
         frf_curves: curves,
         updated_model: None,
+        updated_model_json: None,
         options: opts.clone(),
         updated,
     })
