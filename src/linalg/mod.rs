@@ -1,4 +1,5 @@
-//! Small dense numeric kernels shared by the screw reduction and the linear analysis.
+//! Small dense numeric kernels shared by the screw reduction, the linear analysis and the
+//! time-domain step ([`matvec`]: the step's matrix–vector products).
 //!
 //! nalgebra 0.35 matrices are the currency of the crate; faer 0.24 does the heavy factorisations
 //! behind these functions (see `../shared/CRATES.md`, section 2: faer's divide-and-conquer
@@ -6,8 +7,10 @@
 //! *inverted* form, Cholesky of a shifted K, is used here).
 
 pub mod eigen;
+pub mod matvec;
 
 pub use eigen::{generalized_symmetric_eigen, EigenError, GeneralizedEigen};
+pub use matvec::gemv;
 
 use nalgebra::DMatrix;
 

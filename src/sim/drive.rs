@@ -5,6 +5,7 @@ use super::rigid::RigidVectors;
 use super::wrench::Wrench;
 use crate::coords::SparseRow;
 use crate::elements::{Context, ElementHandle};
+use crate::linalg::matvec::{gemv, gemv_slices};
 use crate::linear::{
     Channel, LinearDrive, LinearError, LinearOptions, LinearSystem, ScrewBasisKind,
 };
@@ -391,7 +392,7 @@ impl FeedDrive {
 
     /// Potential energy at `q`; `kq` is a scratch vector.
     fn potential(&self, q: &DVector<f64>, kq: &mut DVector<f64>) -> f64 {
-        kq.gemv(1.0, &self.k_lin_pot, q, 0.0);
+        gemv(kq, 1.0, &self.k_lin_pot, q, 0.0);
         let mut p = 0.5 * q.dot(kq);
         for &i in &self.nonlinear {
             let d = &self.sys.element_b[i] * q;
@@ -419,10 +420,11 @@ impl FeedDrive {
             );
         }
         if self.base_accel != Vector3::zeros() {
-            f.gemv(
+            gemv_slices(
+                f.as_mut_slice(),
                 -1.0,
                 &self.rigid.mr_trans,
-                &DVector::from_column_slice(self.base_accel.as_slice()),
+                self.base_accel.as_slice(),
                 1.0,
             );
         }
@@ -527,13 +529,13 @@ impl FeedDrive {
     /// current state (`tmp`: scratch of the coordinates' length).
     fn energy_at(&self, tmp: &mut DVector<f64>) -> EnergyReport {
         let mut e = self.energy;
-        tmp.gemv(1.0, &self.sys.m, &self.v, 0.0);
+        gemv(tmp, 1.0, &self.sys.m, &self.v, 0.0);
         e.kinetic = 0.5 * self.v.dot(tmp);
         e.potential = self.potential(&self.q, tmp);
         let v_nl = if self.nonlinear.is_empty() {
             0.0
         } else {
-            tmp.gemv(1.0, &self.k_lin_pot, &self.q, 0.0);
+            gemv(tmp, 1.0, &self.k_lin_pot, &self.q, 0.0);
             e.potential - 0.5 * self.q.dot(tmp)
         };
         e.dissipated = self.lin_dissipated + (self.nl_work - v_nl);
@@ -572,7 +574,13 @@ impl FeedDrive {
         self.motor_angle = self.rigid.t_motor.dot(&self.q);
         self.screw_angle = self.rigid.t_screw.dot(&self.q);
         let mut t6 = Vector6::zeros();
-        t6.gemv(1.0, &self.rigid.t_table, &self.q, 0.0);
+        gemv_slices(
+            t6.as_mut_slice(),
+            1.0,
+            &self.rigid.t_table,
+            self.q.as_slice(),
+            0.0,
+        );
         self.table6 = t6;
     }
 
@@ -609,8 +617,8 @@ impl FeedDrive {
             buf.v1.copy_from(v);
             buf.v1 *= dt;
             buf.v1.axpy(0.5 * dt * dt, a, 1.0);
-            buf.tmp.gemv(-1.0, &self.sk, &buf.v1, 0.0);
-            buf.tmp.gemv(-dt, &self.sc, a, 1.0);
+            gemv(&mut buf.tmp, -1.0, &self.sk, &buf.v1, 0.0);
+            gemv(&mut buf.tmp, -dt, &self.sc, a, 1.0);
             buf.r.copy_from(&buf.f1);
             buf.r -= &self.f_ext;
             // the equilibrium holds only to round-off, and the round-off of the products with
@@ -621,12 +629,12 @@ impl FeedDrive {
             if self.since_refresh >= EQUILIBRIUM_REFRESH {
                 self.since_refresh = 0;
                 buf.r += &self.f_ext;
-                buf.r.gemv(-1.0, &self.sys.m, a, 1.0);
-                buf.r.gemv(-1.0, &self.k_lin, q, 1.0);
-                buf.r.gemv(-1.0, &self.c_lin, v, 1.0);
+                gemv(&mut buf.r, -1.0, &self.sys.m, a, 1.0);
+                gemv(&mut buf.r, -1.0, &self.k_lin, q, 1.0);
+                gemv(&mut buf.r, -1.0, &self.c_lin, v, 1.0);
             }
             if buf.r.iter().any(|x| *x != 0.0) {
-                buf.tmp.gemv(1.0, self.integ.inverse(), &buf.r, 1.0);
+                gemv(&mut buf.tmp, 1.0, self.integ.inverse(), &buf.r, 1.0);
             }
             buf.q1.copy_from(q);
             buf.q1 += &buf.v1;
@@ -673,7 +681,7 @@ impl FeedDrive {
         buf.r.copy_from(&self.v);
         buf.r += &buf.v1;
         buf.r *= 0.5;
-        buf.tmp.gemv(1.0, &self.c_lin, &buf.r, 0.0);
+        gemv(&mut buf.tmp, 1.0, &self.c_lin, &buf.r, 0.0);
         self.lin_dissipated += dt * buf.r.dot(&buf.tmp);
         Ok(())
     }
