@@ -253,6 +253,12 @@ pub struct FeedDrive {
     since_refresh: usize,
 }
 
+/// Whether every entry is finite (no NaN, no ±inf). A fold without early exit, which the
+/// compiler vectorises (the step's state is finite in all but the failing step).
+fn all_finite(x: &[f64]) -> bool {
+    x.iter().fold(true, |ok, v| ok & v.is_finite())
+}
+
 /// Linear steps between two refreshes of the equilibrium residual on the fast path.
 const EQUILIBRIUM_REFRESH: usize = 8;
 
@@ -614,51 +620,69 @@ impl FeedDrive {
             // when the loads changed) instead of three products and a solve
             let (q, v, a) = (&self.q, &self.v, &self.a);
             // w into v1 (scratch until v1 is formed)
-            buf.v1.copy_from(v);
-            buf.v1 *= dt;
-            buf.v1.axpy(0.5 * dt * dt, a, 1.0);
+            let hh2 = 0.5 * dt * dt;
+            // (slice iterators: nalgebra's matrix iterators do not vectorise)
+            let (vs, as_) = (v.as_slice(), a.as_slice());
+            for ((w, &vi), &ai) in buf.v1.as_mut_slice().iter_mut().zip(vs).zip(as_) {
+                *w = dt * vi + hh2 * ai;
+            }
             gemv(&mut buf.tmp, -1.0, &self.sk, &buf.v1, 0.0);
             gemv(&mut buf.tmp, -dt, &self.sc, a, 1.0);
-            buf.r.copy_from(&buf.f1);
-            buf.r -= &self.f_ext;
             // the equilibrium holds only to round-off, and the round-off of the products with
             // a large rigid-body travel in q̇ is correlated from step to step: every
             // EQUILIBRIUM_REFRESH steps the residual `f − M q̈ − K q − C q̇` of the last step is
-            // added, which restores the equilibrium (the full residual form of the step)
+            // added to Δf, which restores the equilibrium (the full residual form of the step)
             self.since_refresh += 1;
             if self.since_refresh >= EQUILIBRIUM_REFRESH {
                 self.since_refresh = 0;
-                buf.r += &self.f_ext;
+                buf.r.copy_from(&buf.f1);
                 gemv(&mut buf.r, -1.0, &self.sys.m, a, 1.0);
                 gemv(&mut buf.r, -1.0, &self.k_lin, q, 1.0);
                 gemv(&mut buf.r, -1.0, &self.c_lin, v, 1.0);
+            } else {
+                let (f1s, f0s) = (buf.f1.as_slice(), self.f_ext.as_slice());
+                for ((r, &f1), &f0) in buf.r.as_mut_slice().iter_mut().zip(f1s).zip(f0s) {
+                    *r = f1 - f0;
+                }
             }
-            if buf.r.iter().any(|x| *x != 0.0) {
+            // (a fold, not `any`: no early exit, so it vectorises; r is mostly all zero)
+            if buf
+                .r
+                .as_slice()
+                .iter()
+                .fold(false, |nz, x| nz | (*x != 0.0))
+            {
                 gemv(&mut buf.tmp, 1.0, self.integ.inverse(), &buf.r, 1.0);
             }
-            buf.q1.copy_from(q);
-            buf.q1 += &buf.v1;
-            buf.q1.axpy(0.25 * dt * dt, &buf.tmp, 1.0);
-            buf.v1.copy_from(v);
-            buf.v1.axpy(dt, a, 1.0);
-            buf.v1.axpy(0.5 * dt, &buf.tmp, 1.0);
-            buf.a1.copy_from(a);
-            buf.a1 += &buf.tmp;
+            // q₊ = q + w + h²/4 Δq̈, q̇₊ = q̇ + h q̈ + h/2 Δq̈, q̈₊ = q̈ + Δq̈ (Δq̈ in tmp)
+            let (hh4, h2) = (0.25 * dt * dt, 0.5 * dt);
+            let (q1, v1, a1) = (
+                buf.q1.as_mut_slice(),
+                buf.v1.as_mut_slice(),
+                buf.a1.as_mut_slice(),
+            );
+            let rows = q1.iter_mut().zip(v1.iter_mut()).zip(a1.iter_mut());
+            let old = q.as_slice().iter().zip(vs).zip(as_).zip(buf.tmp.as_slice());
+            for (((q1, v1), a1), (((&q, &v), &a), &d)) in rows.zip(old) {
+                // v1 holds w until here
+                *q1 = q + *v1 + hh4 * d;
+                *v1 = v + dt * a + h2 * d;
+                *a1 = a + d;
+            }
         } else {
             self.newton(dt, buf)?;
         }
-        if !(buf
-            .q1
-            .iter()
-            .chain(buf.v1.iter())
-            .chain(buf.a1.iter())
-            .all(|x| x.is_finite()))
+        if !(all_finite(buf.q1.as_slice())
+            & all_finite(buf.v1.as_slice())
+            & all_finite(buf.a1.as_slice()))
         {
             return Err(SimError::NonFinite { t: self.time + dt });
         }
         // energy: W += (q₊ − q)·f̄, D += h v̄·(C v̄)
-        buf.tmp.copy_from(&buf.q1);
-        buf.tmp -= &self.q;
+        let (q1s, q0s) = (buf.q1.as_slice(), self.q.as_slice());
+        for ((d, &q1), &q0) in buf.tmp.as_mut_slice().iter_mut().zip(q1s).zip(q0s) {
+            *d = q1 - q0;
+        }
         let w = 0.5 * (buf.tmp.dot(&self.f_ext) + buf.tmp.dot(&buf.f1));
         self.energy.input_work += w;
         if !self.nonlinear.is_empty() {
@@ -678,9 +702,10 @@ impl FeedDrive {
             }
         }
         // v̄ into r (free after the solve), C v̄ into tmp
-        buf.r.copy_from(&self.v);
-        buf.r += &buf.v1;
-        buf.r *= 0.5;
+        let (v0s, v1s) = (self.v.as_slice(), buf.v1.as_slice());
+        for ((r, &v0), &v1) in buf.r.as_mut_slice().iter_mut().zip(v0s).zip(v1s) {
+            *r = 0.5 * (v0 + v1);
+        }
         gemv(&mut buf.tmp, 1.0, &self.c_lin, &buf.r, 0.0);
         self.lin_dissipated += dt * buf.r.dot(&buf.tmp);
         Ok(())
