@@ -564,7 +564,8 @@ impl FeedDrive {
             self.opts.energy_tolerance.max(1e-6) * 100.0
         };
         let err = bal.abs();
-        if err > tol * scale && err > 1e-300 {
+        // written so that a NaN balance (an energy term overflowed: inf − inf) fails too
+        if !(err <= tol * scale || err <= 1e-300) {
             return Err(SimError::EnergyImbalance {
                 t: self.time,
                 error: err,
@@ -1020,5 +1021,26 @@ impl FeedDrive {
         let f = inv * at.force;
         let t = inv * at.torque;
         Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::samples::default_drive;
+
+    /// The energy check fails on a balance that is not a number (an energy term overflowed:
+    /// IEEE 754 inf − inf = NaN), and passes the exact balance of a drive at rest.
+    #[test]
+    fn energy_check_fails_on_a_nan_balance() {
+        let mut d = FeedDrive::new(&default_drive(), 0.2, &SimOptions::default()).unwrap();
+        assert!(d.check_energy().is_ok());
+        d.energy.input_work = f64::INFINITY;
+        d.energy.kinetic = f64::INFINITY;
+        assert!(d.energy.balance_error().is_nan());
+        assert!(matches!(
+            d.check_energy(),
+            Err(SimError::EnergyImbalance { .. })
+        ));
     }
 }
