@@ -136,20 +136,37 @@ pub fn synthesize_frf(
                 crate::linear::Channel::parse(o).map_err(LinearError::from)?,
             );
             let h = sys.frf(&a, &ci, &co, &freqs)?;
-            for (f, h) in freqs.iter().zip(h) {
-                let s = frf_noise * h.norm() / std::f64::consts::SQRT_2;
-                rows.push(crate::report::FrfRow {
-                    position_m: x,
-                    input: i.clone(),
-                    output: o.clone(),
-                    freq_hz: *f,
-                    re: h.re + s * rng.next_gaussian(),
-                    im: h.im + s * rng.next_gaussian(),
-                });
-            }
+            rows.extend(noisy_rows(x, (i, o), &freqs, &h, frf_noise, &mut rng));
         }
     }
     Ok((truth, rows))
+}
+
+/// FRF rows of channel pair `(input, output)` at `x` with complex Gaussian noise of relative
+/// standard deviation `frf_noise` (of `|H|`) on every line.
+fn noisy_rows(
+    x: f64,
+    (input, output): (&str, &str),
+    freqs: &[f64],
+    h: &[num_complex::Complex64],
+    frf_noise: f64,
+    rng: &mut SplitMix64,
+) -> Vec<crate::report::FrfRow> {
+    freqs
+        .iter()
+        .zip(h)
+        .map(|(f, h)| {
+            let s = frf_noise * h.norm() / std::f64::consts::SQRT_2;
+            crate::report::FrfRow {
+                position_m: x,
+                input: input.to_string(),
+                output: output.to_string(),
+                freq_hz: *f,
+                re: h.re + s * rng.next_gaussian(),
+                im: h.im + s * rng.next_gaussian(),
+            }
+        })
+        .collect()
 }
 
 /// Time-domain "measured" FRFs at several excitation levels, for level-dependent (nonlinear)
@@ -201,20 +218,8 @@ pub fn synthesize_levels(
     let mut rng = SplitMix64::new(spec.seed ^ 0x5851_f42d_4c95_7f2d);
     let mut rows = Vec::new();
     for ((x, (i, o), l), est) in runs.iter().zip(results) {
-        for (f, h) in est.freq_hz.iter().zip(&est.h) {
-            let s = frf_noise * h.norm() / std::f64::consts::SQRT_2;
-            rows.push((
-                crate::report::FrfRow {
-                    position_m: *x,
-                    input: i.clone(),
-                    output: o.clone(),
-                    freq_hz: *f,
-                    re: h.re + s * rng.next_gaussian(),
-                    im: h.im + s * rng.next_gaussian(),
-                },
-                *l,
-            ));
-        }
+        let r = noisy_rows(*x, (i, o), &est.freq_hz, &est.h, frf_noise, &mut rng);
+        rows.extend(r.into_iter().map(|r| (r, *l)));
     }
     Ok((truth, rows))
 }
