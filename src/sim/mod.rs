@@ -148,6 +148,14 @@
 //! small-gain rule: the filter's (f_c/f)² times the resonant mass ratio must stay well below
 //! the damping, 8.8·(20/400)² = 0.022 here). Every other path — the carrier's table moving the
 //! carried frame, the carried rigid mass on the carrier — is exact.
+//!
+//! # FRF tests
+//!
+//! [`RandomTest`] runs a periodic-random modal test of the drive (the `sweep` example's
+//! method): the FRF of any input–output channel pair at a chosen excitation level, which with
+//! nonlinear elements (friction, backlash, a preloaded nut) depends on that level —
+//! [`crate::diagnose`] uses it to check a level-dependent discrepancy, and `feeddrive synth
+//! --levels` to make test data with such an effect hidden.
 
 mod contact;
 mod drive;

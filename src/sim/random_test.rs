@@ -25,7 +25,32 @@ pub enum RandomTestError {
     Excite(#[from] ExciteError),
 }
 
-/// A periodic-random test: what is excited, how strongly, and how long.
+/// A periodic-random FRF test of the time-domain drive: what is excited, how strongly, and how
+/// long. One period of band-limited noise (`n_fft` samples) at `input`, repeated; the drive
+/// held by a weak position loop on the motor (`hold_hz`, as a servo holds an axis in a test);
+/// the noise faded in over `fade_s`; after `settle` periods, H1 (Welch) over `averaged` whole
+/// periods with a rectangular window — leakage-free, every line exact for a linear drive. With
+/// nonlinear elements on, the estimate depends on `rms`: the excitation level.
+///
+/// ```no_run
+/// use feeddrive::model::samples::default_drive;
+/// use feeddrive::sim::RandomTest;
+/// let test = RandomTest {
+///     input: "motor.torque".into(),
+///     output: "motor.angle".into(),
+///     rms: 0.3,
+///     band_hz: (20.0, 1500.0),
+///     dt: 2e-5,
+///     n_fft: 1 << 15,
+///     settle: 3,
+///     averaged: 2,
+///     hold_hz: 3.0,
+///     fade_s: 0.2,
+///     seed: 7,
+/// };
+/// let frf = test.run(&default_drive(), 0.2, &|_| {}).unwrap();
+/// assert!((frf.freq_hz[1] - frf.freq_hz[0] - test.resolution_hz()).abs() < 1e-9);
+/// ```
 #[derive(Debug, Clone)]
 pub struct RandomTest {
     /// Input channel (a force or torque channel, e.g. `motor.torque`, `table.force.x`).
