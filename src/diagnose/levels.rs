@@ -257,7 +257,7 @@ pub fn markdown(ld: &LevelDependence, checks: &[super::time_domain::TimeDomainCh
 }
 
 /// A measured mode as a pairing partner (its frequency and channel visibility).
-fn as_partner(m: &MeasuredMode) -> ModelMode {
+pub(crate) fn as_partner(m: &MeasuredMode) -> ModelMode {
     let visibility = if m.visibility.is_empty() {
         BTreeMap::from([("measured".to_string(), 1.0)])
     } else {

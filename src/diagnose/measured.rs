@@ -168,65 +168,80 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
         }
     }
     if let Some(file) = first_frf {
-        let ident_err = |source| MeasuredError::Identify {
-            file: file.clone(),
-            source,
+        let m = from_frf_rows(frf_rows, frf_levels, opts)
+            .map_err(|source| MeasuredError::Identify { file, source })?;
+        out.modes.extend(m.modes);
+        out.channels = m.channels;
+        out.band_hz = m.band_hz;
+        out.frfs = m.frfs;
+        out.frf_levels = m.frf_levels;
+    }
+    Ok(out)
+}
+
+/// Measured modes from FRF rows (`levels`: each row's excitation level, parallel to `rows`):
+/// one LSCF identification per position and level over every channel pair measured there —
+/// what [`load`] does with FRF files, and what the time-domain check of
+/// [`super::time_domain`] does with its simulated tests.
+pub fn from_frf_rows(
+    frf_rows: Vec<crate::report::FrfRow>,
+    frf_levels: Vec<Option<f64>>,
+    opts: &IdentifyOptions,
+) -> Result<MeasuredModes, IdentifyError> {
+    let mut out = MeasuredModes::default();
+    // one identification per position and excitation level
+    let mut by_level: Vec<(Option<f64>, Vec<crate::report::FrfRow>)> = Vec::new();
+    for (r, l) in frf_rows.iter().zip(&frf_levels) {
+        let same = |x: &Option<f64>| match (x, l) {
+            (Some(a), Some(b)) => super::features::same_level(*a, *b),
+            (None, None) => true,
+            _ => false,
         };
-        // one identification per position and excitation level
-        let mut by_level: Vec<(Option<f64>, Vec<crate::report::FrfRow>)> = Vec::new();
-        for (r, l) in frf_rows.iter().zip(&frf_levels) {
-            let same = |x: &Option<f64>| match (x, l) {
-                (Some(a), Some(b)) => super::features::same_level(*a, *b),
-                (None, None) => true,
-                _ => false,
-            };
-            match by_level.iter_mut().find(|(x, _)| same(x)) {
-                Some((_, rows)) => rows.push(r.clone()),
-                None => by_level.push((*l, vec![r.clone()])),
+        match by_level.iter_mut().find(|(x, _)| same(x)) {
+            Some((_, rows)) => rows.push(r.clone()),
+            None => by_level.push((*l, vec![r.clone()])),
+        }
+    }
+    let mut groups = Vec::new();
+    for (l, rows) in &by_level {
+        for g in identify::group_frf_rows(rows)? {
+            groups.push((*l, g));
+        }
+    }
+    let results: Vec<_> = groups
+        .par_iter()
+        .map(|(l, g)| identify::identify_position(g, opts).map(|p| (*l, p)))
+        .collect::<Result<_, _>>()?;
+    let mut band = (f64::INFINITY, 0.0f64);
+    for (_, g) in &groups {
+        for c in &g.channels {
+            let pair = (c.input.clone(), c.output.clone());
+            if !out.channels.contains(&pair) {
+                out.channels.push(pair);
+            }
+            if let (Some(a), Some(b)) = (c.freq_hz.first(), c.freq_hz.last()) {
+                band = (band.0.min(*a), band.1.max(*b));
             }
         }
-        let mut groups = Vec::new();
-        for (l, rows) in &by_level {
-            for g in identify::group_frf_rows(rows).map_err(ident_err)? {
-                groups.push((*l, g));
-            }
-        }
-        let results: Vec<_> = groups
-            .par_iter()
-            .map(|(l, g)| identify::identify_position(g, opts).map(|p| (*l, p)))
-            .collect::<Result<_, _>>()
-            .map_err(ident_err)?;
-        let mut band = (f64::INFINITY, 0.0f64);
-        for (_, g) in &groups {
-            for c in &g.channels {
-                let pair = (c.input.clone(), c.output.clone());
-                if !out.channels.contains(&pair) {
-                    out.channels.push(pair);
-                }
-                if let (Some(a), Some(b)) = (c.freq_hz.first(), c.freq_hz.last()) {
-                    band = (band.0.min(*a), band.1.max(*b));
-                }
-            }
-        }
-        out.band_hz = band;
-        out.frfs = frf_rows;
-        out.frf_levels = frf_levels;
-        for (level, p) in results {
-            for (k, m) in p.modes.iter().enumerate() {
-                out.modes.push(MeasuredMode {
-                    position_m: p.position_m,
-                    mode: k + 1,
-                    freq_hz: m.freq_hz,
-                    damping_ratio: Some(m.damping_ratio),
-                    freq_rel_sigma: Some(IDENTIFIED_FREQ_SIGMA),
-                    visibility: m
-                        .channels
-                        .iter()
-                        .map(|c| (c.channel.clone(), c.visibility.min(1.0)))
-                        .collect(),
-                    level,
-                });
-            }
+    }
+    out.band_hz = band;
+    out.frfs = frf_rows;
+    out.frf_levels = frf_levels;
+    for (level, p) in results {
+        for (k, m) in p.modes.iter().enumerate() {
+            out.modes.push(MeasuredMode {
+                position_m: p.position_m,
+                mode: k + 1,
+                freq_hz: m.freq_hz,
+                damping_ratio: Some(m.damping_ratio),
+                freq_rel_sigma: Some(IDENTIFIED_FREQ_SIGMA),
+                visibility: m
+                    .channels
+                    .iter()
+                    .map(|c| (c.channel.clone(), c.visibility.min(1.0)))
+                    .collect(),
+                level,
+            });
         }
     }
     Ok(out)

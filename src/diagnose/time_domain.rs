@@ -14,10 +14,10 @@
 //! modes as well, but also softens the drive at every level, which (b) rejects.
 
 use super::features::{MeasuredModes, ModelMode};
-use super::levels::{LevelDependence, LevelShift};
+use super::levels::{as_partner, LevelDependence, LevelShift};
 use super::pairing::pair;
 use super::{DiagnoseError, DiagnoseOptions};
-use crate::identify::{self, IdentifyOptions};
+use crate::identify::IdentifyOptions;
 use crate::model::{BacklashSpec, DriveModel, Effect, FrictionSpec};
 use crate::report::frf_rows;
 use crate::sim::RandomTest;
@@ -207,11 +207,7 @@ fn simulated_freq(
         .run(model, x, &|_| {})
         .map_err(DiagnoseError::time_domain)?;
     let rows = frf_rows(x, &t.input, &t.output, &est.freq_hz, &est.h);
-    let groups = identify::group_frf_rows(&rows).map_err(DiagnoseError::time_domain)?;
-    let Some(g) = groups.first() else {
-        return Ok(None);
-    };
-    // the same identification as the measured data
+    // the same identification as the measured data (the model order within the lines)
     let lines = est.freq_hz.len();
     let io = IdentifyOptions {
         max_order: IdentifyOptions::default()
@@ -220,10 +216,11 @@ fn simulated_freq(
             .max(4),
         ..IdentifyOptions::default()
     };
-    let Ok(p) = identify::identify_position(g, &io) else {
+    let n = rows.len();
+    let Ok(sim) = super::measured::from_frf_rows(rows, vec![None; n], &io) else {
         return Ok(None);
     };
-    // the identified mode paired with the measured one (same pairing as the diagnosis)
+    // the identified mode paired with the measured one (the level comparison's pairing)
     let m = super::features::MeasuredMode {
         position_m: x,
         mode: 1,
@@ -233,17 +230,7 @@ fn simulated_freq(
         visibility: BTreeMap::new(),
         level: None,
     };
-    let partners: Vec<ModelMode> = p
-        .modes
-        .iter()
-        .map(|im| ModelMode {
-            freq_hz: im.freq_hz,
-            damping_ratio: im.damping_ratio,
-            dominant: String::new(),
-            parts: BTreeMap::new(),
-            visibility: BTreeMap::from([("simulated".to_string(), 1.0)]),
-        })
-        .collect();
+    let partners: Vec<ModelMode> = sim.modes.iter().map(as_partner).collect();
     Ok(pair(&[&m], &partners, &[None])[0].map(|j| partners[j].freq_hz))
 }
 
