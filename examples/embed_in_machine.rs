@@ -23,7 +23,7 @@
 //!
 //! `cargo run --release --example embed_in_machine`
 
-use feeddrive::linear::{ElasticLag, LinearDrive, LinearOptions};
+use feeddrive::linear::{ElasticLagTable, LinearDrive, LinearOptions};
 use feeddrive::model::{samples, DriveModel, Effect, PayloadSpec};
 use feeddrive::report::{self, Panel, TimeSeries, XySeries};
 use feeddrive::sim::{
@@ -265,28 +265,10 @@ impl Machine {
     }
 }
 
-/// Quasi-static lag `(m·a + c·v)/k` of the linear model at positions along a stroke.
-struct LagTable(Vec<ElasticLag>);
-
-impl LagTable {
-    fn new(model: &DriveModel, start: f64, stroke: f64) -> Result<Self, AnyError> {
-        let linear = LinearDrive::new(model, &LinearOptions::default())?;
-        let xs = (0..=3).map(|i| start + stroke * f64::from(i) / 3.0);
-        Ok(LagTable(
-            xs.map(|x| linear.elastic_lag(x))
-                .collect::<Result<Vec<_>, _>>()?,
-        ))
-    }
-    fn lag(&self, x: f64, acc: f64, vel: f64) -> f64 {
-        let l = &self.0;
-        let i = l
-            .windows(2)
-            .position(|w| x <= w[1].x_t)
-            .unwrap_or(l.len() - 2);
-        let (a, b) = (&l[i], &l[i + 1]);
-        let w = ((x - a.x_t) / (b.x_t - a.x_t)).clamp(0.0, 1.0);
-        (1.0 - w) * a.lag(acc, vel) + w * b.lag(acc, vel)
-    }
+/// Quasi-static lag `(m·a + c·v)/k` of the linear model along a stroke.
+fn lag_table(model: &DriveModel, start: f64, stroke: f64) -> Result<ElasticLagTable, AnyError> {
+    Ok(LinearDrive::new(model, &LinearOptions::default())?
+        .elastic_lag_table(start, start + stroke)?)
 }
 
 /// One recorded sample.
@@ -327,8 +309,8 @@ fn main() -> Result<(), AnyError> {
         t0: Y_T0,
         start: Y0,
     };
-    let lag_x = LagTable::new(&m.x_model, X0, X_STROKE)?;
-    let lag_y = LagTable::new(&m.y_model, Y0, Y_STROKE)?;
+    let lag_x = lag_table(&m.x_model, X0, X_STROKE)?;
+    let lag_y = lag_table(&m.y_model, Y0, Y_STROKE)?;
     let (px, py) = (
         m.x_model.screw.lead_per_rad(),
         m.y_model.screw.lead_per_rad(),
@@ -482,14 +464,14 @@ fn main() -> Result<(), AnyError> {
         }
     }
     print!("{table}");
-    let bare = LagTable::new(&samples::default_drive(), X0, X_STROKE)?;
+    let bare = lag_table(&samples::default_drive(), X0, X_STROKE)?;
     println!(
         "quasi-static lag per m/s² (m/k of the linear model): X with the Y axis as payload \
          {:.3e} m, bare X table {:.3e} m, Y {:.3e} m; peak motor-side accelerations X {x_acc_max:.3} \
          m/s², Y {y_acc_max:.3} m/s²",
-        lag_x.0[0].per_acceleration,
-        bare.0[0].per_acceleration,
-        lag_y.0[0].per_acceleration
+        lag_x.nodes[0].per_acceleration,
+        bare.nodes[0].per_acceleration,
+        lag_y.nodes[0].per_acceleration
     );
     let slip_h = max_abs(&rows, |r| r.slip[0].hypot(r.slip[1]));
     let slip_z = max_abs(&rows, |r| r.slip[2]);

@@ -15,7 +15,7 @@
 //!
 //! `cargo run --release --example feed_move`
 
-use feeddrive::linear::{ElasticLag, LinearDrive, LinearOptions};
+use feeddrive::linear::{ElasticLagTable, LinearDrive, LinearOptions};
 use feeddrive::model::DriveModel;
 use feeddrive::report::{self, Panel, TimeSeries};
 use feeddrive::sim::{FeedDrive, MoveProfile, Servo, SimOptions};
@@ -65,34 +65,9 @@ struct Summary {
     duration: f64,
 }
 
-/// Quasi-static lag per acceleration and velocity at table positions along the stroke,
-/// interpolated linearly (the compliance grows with the distance from the thrust bearing).
-struct LagTable(Vec<ElasticLag>);
-
-impl LagTable {
-    fn new(model: &DriveModel) -> Result<Self, AnyError> {
-        let linear = LinearDrive::new(model, &LinearOptions::default())?;
-        let xs = (0..=3).map(|i| START + STROKE * f64::from(i) / 3.0);
-        Ok(LagTable(
-            xs.map(|x| linear.elastic_lag(x))
-                .collect::<Result<Vec<_>, _>>()?,
-        ))
-    }
-    fn lag(&self, x: f64, acc: f64, vel: f64) -> f64 {
-        let l = &self.0;
-        let i = l
-            .windows(2)
-            .position(|w| x <= w[1].x_t)
-            .unwrap_or(l.len() - 2);
-        let (a, b) = (&l[i], &l[i + 1]);
-        let w = ((x - a.x_t) / (b.x_t - a.x_t)).clamp(0.0, 1.0);
-        (1.0 - w) * a.lag(acc, vel) + w * b.lag(acc, vel)
-    }
-}
-
 fn simulate(
     model: &DriveModel,
-    lags: &LagTable,
+    lags: &ElasticLagTable,
     feed: f64,
     jerk_limited: bool,
     feedforward: bool,
@@ -276,7 +251,9 @@ fn main() -> Result<(), AnyError> {
     let wall = std::time::Instant::now();
     let model = feeddrive::model::samples::default_drive();
     let out = Path::new("out/feed_move");
-    let lags = LagTable::new(&model)?;
+    // the quasi-static lag along the stroke (the compliance grows away from the thrust bearing)
+    let lags = LinearDrive::new(&model, &LinearOptions::default())?
+        .elastic_lag_table(START, START + STROKE)?;
     let cases = [
         (0.01, true, false),
         (0.02, true, false),
@@ -305,7 +282,7 @@ fn main() -> Result<(), AnyError> {
         s.velocity_feedforward,
         s.position_feedback.id()
     );
-    let l0 = &lags.0[0];
+    let l0 = &lags.nodes[0];
     println!(
         "static stiffness with the motor held at {} mm: k = {:.4e} N/m; quasi-static lag {:.4e} m per m/s² (m/k), {:.4e} m per m/s\n",
         l0.x_t * 1e3,

@@ -86,3 +86,64 @@ impl LinearDrive {
         })
     }
 }
+
+/// The elastic lag at four table positions along a stroke (its ends and thirds), interpolated
+/// linearly in between: the compliance grows with the distance from the thrust bearing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElasticLagTable {
+    /// The lag at each node, ascending in table position.
+    pub nodes: Vec<ElasticLag>,
+}
+
+impl ElasticLagTable {
+    /// The lag `λ_a(x)·a + λ_v(x)·v` \[m\] at table position `x` (held at the end nodes'
+    /// values outside the stroke).
+    #[must_use]
+    pub fn lag(&self, x: f64, acceleration: f64, velocity: f64) -> f64 {
+        let l = &self.nodes;
+        let i = l
+            .windows(2)
+            .position(|w| x <= w[1].x_t)
+            .unwrap_or(l.len() - 2);
+        let (a, b) = (&l[i], &l[i + 1]);
+        let w = ((x - a.x_t) / (b.x_t - a.x_t)).clamp(0.0, 1.0);
+        (1.0 - w) * a.lag(acceleration, velocity) + w * b.lag(acceleration, velocity)
+    }
+}
+
+impl LinearDrive {
+    /// [`LinearDrive::elastic_lag`] at `from`, `to` \[m\] and the thirds in between.
+    pub fn elastic_lag_table(&self, from: f64, to: f64) -> Result<ElasticLagTable, LinearError> {
+        let (lo, hi) = if from <= to { (from, to) } else { (to, from) };
+        let nodes = (0..=3)
+            .map(|i| self.elastic_lag(lo + (hi - lo) * f64::from(i) / 3.0))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(ElasticLagTable { nodes })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::linear::{LinearDrive, LinearOptions};
+    use crate::model::samples::default_drive;
+
+    #[test]
+    fn the_table_is_the_lag_at_its_nodes_and_linear_between_them() {
+        let lin = LinearDrive::new(&default_drive(), &LinearOptions::default()).unwrap();
+        let t = lin.elastic_lag_table(0.35, 0.05).unwrap();
+        let xs: Vec<f64> = t.nodes.iter().map(|n| n.x_t).collect();
+        assert_eq!(xs.len(), 4);
+        assert!((xs[0] - 0.05).abs() < 1e-15 && (xs[3] - 0.35).abs() < 1e-15);
+        let (a, v) = (2.0, 0.03);
+        for n in &t.nodes {
+            let direct = lin.elastic_lag(n.x_t).unwrap().lag(a, v);
+            assert!((t.lag(n.x_t, a, v) - direct).abs() <= 1e-12 * direct.abs());
+        }
+        let mid = 0.5 * (xs[1] + xs[2]);
+        let mean = 0.5 * (t.nodes[1].lag(a, v) + t.nodes[2].lag(a, v));
+        assert!((t.lag(mid, a, v) - mean).abs() <= 1e-12 * mean.abs());
+        // outside the stroke: the end nodes' values
+        assert_eq!(t.lag(0.0, a, v), t.nodes[0].lag(a, v));
+        assert_eq!(t.lag(1.0, a, v), t.nodes[3].lag(a, v));
+    }
+}

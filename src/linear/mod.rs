@@ -25,6 +25,6 @@ pub use assembly::{
     rigid_mass_matrix, LinearDrive, LinearError, LinearOptions, LinearSystem, ScrewBasisKind,
 };
 pub use channels::{Channel, ChannelError, Quantity};
-pub use elastic_lag::ElasticLag;
+pub use elastic_lag::{ElasticLag, ElasticLagTable};
 pub use modes::{ModalAnalysis, Mode, AXIAL_TORSIONAL_CHAIN, DIRECTIONS};
 pub use sweep::frequency_lines;
