@@ -138,6 +138,18 @@ pub enum SimError {
         /// The model's table mass [kg].
         table_mass: f64,
     },
+    /// The pipeline step differs from the drive's step (dynamic coupling: the drive sets the
+    /// velocities that carry its bodies over exactly its own step).
+    #[error("Rapier step {rapier_dt} s differs from the drive's step {drive_dt} s: with the dynamic coupling both must be the same")]
+    StepMismatch {
+        /// The drive's last step [s].
+        drive_dt: f64,
+        /// The step given for the pipeline [s].
+        rapier_dt: f64,
+    },
+    /// The drive cannot be coupled to Rapier this way.
+    #[error("Rapier coupling: {0}")]
+    Coupling(String),
 }
 
 /// Energy bookkeeping [J] (paper 002: energy input, dissipated, kinetic, potential).
@@ -153,13 +165,21 @@ pub struct EnergyReport {
     pub dissipated: f64,
     /// Energy changed by projections onto a new basis when the nut moved.
     pub rebasing: f64,
+    /// Work done on the drive's Rapier-integrated bodies by the rest of the Rapier world
+    /// since the start (contacts, joints, forces added in Rapier): what their state after a
+    /// pipeline step holds beyond the drive's own prediction (dynamic coupling,
+    /// [`FeedDrive::attach_to_rapier_dynamic`]; zero otherwise).
+    pub world_work: f64,
 }
 
 impl EnergyReport {
-    /// `T + V + D − W − P`: zero for an exact balance.
+    /// `T + V + D − W − P − W_world`: zero for an exact balance.
     #[must_use]
     pub fn balance_error(&self) -> f64 {
-        self.kinetic + self.potential + self.dissipated - self.input_work - self.rebasing
+        self.kinetic + self.potential + self.dissipated
+            - self.input_work
+            - self.rebasing
+            - self.world_work
     }
 }
 
@@ -254,6 +274,46 @@ pub struct FeedDrive {
     since_check: usize,
     /// Linear steps since the equilibrium was last restored (see [`FeedDrive::step`]).
     since_refresh: usize,
+    /// `M⁻¹` of the current basis (the equilibrium acceleration after the Rapier world moved
+    /// the drive's bodies, dynamic coupling).
+    m_inv: DMatrix<f64>,
+    /// The reduced coordinates that are a body's own physical coordinate (motor angle, table
+    /// coordinates): the ones Rapier integrates with the dynamic coupling.
+    pub(super) body_cols: BodyColumns,
+}
+
+/// Reduced coordinates equal to one physical coordinate of a rigid body (an identity column of
+/// `T`): the motor angle (with `coupling-compliance`) and the table's coordinates (all six with
+/// `guideway-compliance`, else the axial one).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(super) struct BodyColumns {
+    pub motor: Option<usize>,
+    pub table: [Option<usize>; 6],
+}
+
+impl BodyColumns {
+    fn of(sys: &LinearSystem) -> Self {
+        let t = &sys.t;
+        let identity = |p: usize| -> Option<usize> {
+            let row = t.row(p);
+            let (c, &v) = row
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
+            let alone_in_row = row.iter().enumerate().all(|(j, x)| j == c || *x == 0.0);
+            let alone_in_col = t
+                .column(c)
+                .iter()
+                .enumerate()
+                .all(|(i, x)| i == p || *x == 0.0);
+            (v == 1.0 && alone_in_row && alone_in_col).then_some(c)
+        };
+        let c = sys.coords;
+        BodyColumns {
+            motor: identity(c.motor()),
+            table: std::array::from_fn(|i| identity(c.table(i))),
+        }
+    }
 }
 
 /// Whether every entry is finite (no NaN, no ±inf). A fold without early exit, which the
@@ -337,11 +397,22 @@ impl FeedDrive {
             force_floor: 0.0,
             since_check: 0,
             since_refresh: 0,
+            m_inv: DMatrix::zeros(0, 0),
+            body_cols: BodyColumns::default(),
         };
+        d.m_inv = Self::mass_inverse(&d.sys)?;
+        d.body_cols = BodyColumns::of(&d.sys);
         d.force_floor = 1e-9 * d.sys.k.diagonal().amax();
         d.step_matrices();
         d.update_physical();
         Ok(d)
+    }
+
+    fn mass_inverse(sys: &LinearSystem) -> Result<DMatrix<f64>, SimError> {
+        sys.m
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| SimError::Coupling("the reduced mass matrix is singular".to_string()))
     }
 
     /// `A⁻¹ K_lin`, `A⁻¹ C_lin` for the current iteration matrix (linear drives only).
@@ -560,7 +631,7 @@ impl FeedDrive {
         }
         let e = &self.energy;
         let bal = e.balance_error();
-        let scale = e.input_work.abs().max(e.kinetic + e.potential);
+        let scale = (e.input_work.abs() + e.world_work.abs()).max(e.kinetic + e.potential);
         // the discrete balance is exact (to round-off and the Newton tolerance of nonlinear
         // elements, whose work is booked as the scheme integrates it)
         let tol = if self.nonlinear.is_empty() {
@@ -839,6 +910,8 @@ impl FeedDrive {
         (self.k_lin, self.c_lin, self.k_lin_pot, self.nonlinear) =
             Self::linear_part(&self.linear, &self.sys);
         self.rigid = RigidVectors::new(&self.linear, &self.sys);
+        self.m_inv = Self::mass_inverse(&self.sys)?;
+        self.body_cols = BodyColumns::of(&self.sys);
         let mut inputs = std::mem::take(&mut self.inputs);
         for inp in inputs.values_mut() {
             (inp.phys, inp.row) = self.input_rows(&inp.ch)?;
@@ -1020,6 +1093,80 @@ impl FeedDrive {
             0.0,
             0.0,
         )
+    }
+
+    /// The step of the last [`FeedDrive::step`] [s].
+    pub(super) fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    /// The table's velocity relative to the frame, in the drive's axes (translation of the nut
+    /// centre [m/s], angular [rad/s]).
+    #[must_use]
+    pub fn table_velocity_local(&self) -> Vector6<f64> {
+        let mut v6 = Vector6::zeros();
+        gemv_slices(
+            v6.as_mut_slice(),
+            1.0,
+            &self.rigid.t_table,
+            self.v.as_slice(),
+            0.0,
+        );
+        v6
+    }
+
+    /// The motor rotor's angular velocity relative to the frame [rad/s].
+    pub(super) fn motor_velocity(&self) -> f64 {
+        self.rigid.t_motor.dot(&self.v)
+    }
+
+    /// The nonlinear elements' stored energy at `q`.
+    fn nonlinear_potential(&self, q: &DVector<f64>) -> f64 {
+        self.nonlinear
+            .iter()
+            .map(|&i| {
+                let d = &self.sys.element_b[i] * q;
+                self.element(i).potential(d.as_slice()).unwrap_or(0.0)
+            })
+            .sum()
+    }
+
+    /// Kinetic plus potential energy of the state now (`tmp`: scratch).
+    fn mechanical_energy(&self, tmp: &mut DVector<f64>) -> f64 {
+        gemv(tmp, 1.0, &self.sys.m, &self.v, 0.0);
+        0.5 * self.v.dot(tmp) + self.potential(&self.q, tmp)
+    }
+
+    /// Replace body coordinates by what the Rapier world made of them during its step (each
+    /// `(reduced column, q, q̇)`, columns from [`BodyColumns`]), restore the equilibrium
+    /// acceleration `q̈ = M⁻¹ (f − f_int(q, q̇))` that the average-acceleration scheme starts
+    /// from, and book the change of kinetic plus potential energy as the world's work.
+    pub(super) fn impose_body_state(&mut self, set: &[(usize, f64, f64)]) -> Result<(), SimError> {
+        if !set.iter().all(|(_, q, v)| q.is_finite() && v.is_finite()) {
+            return Err(SimError::NonFinite { t: self.time });
+        }
+        let mut tmp = DVector::zeros(self.q.len());
+        let e0 = self.mechanical_energy(&mut tmp);
+        let v_nl0 = self.nonlinear_potential(&self.q);
+        for &(c, q, v) in set {
+            self.q[c] = q;
+            self.v[c] = v;
+        }
+        let r = &self.f_ext - self.internal(&self.q, &self.v);
+        gemv(&mut self.a, 1.0, &self.m_inv, &r, 0.0);
+        for (j, &i) in self.nonlinear.iter().enumerate() {
+            let b = &self.sys.element_b[i];
+            self.nl_prev[j] = self
+                .element(i)
+                .force((b * &self.q).as_slice(), (b * &self.v).as_slice());
+        }
+        let e1 = self.mechanical_energy(&mut tmp);
+        self.energy.world_work += e1 - e0;
+        // the jump's work on the nonlinear elements is their change of stored energy (booked
+        // as work on them, so that it is not taken for dissipation)
+        self.nl_work += self.nonlinear_potential(&self.q) - v_nl0;
+        self.update_physical();
+        Ok(())
     }
 
     /// A load given in world coordinates as the drive sees it: force and torque about the nut

@@ -1,11 +1,14 @@
 //! The drive in the caller's Rapier world: kinematic bodies that follow the drive's solution
-//! (on a fixed or a moving frame), and the loads the world puts back on the table.
+//! (on a fixed or a moving frame), and the loads the world puts back on the table; the pose
+//! maps between the drive's coordinates and its bodies, shared with the dynamic coupling
+//! ([`super::dynamic`]).
 
 use super::contact::table_contacts;
 use super::drive::{FeedDrive, SimError};
+use super::dynamic::DynamicState;
 use super::wrench::Wrench;
 use crate::urdf::rapier::{pose_from_rapier, pose_to_rapier, vec_from_rapier, RapierHandles};
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
 use rapier3d_f64::prelude::{
     ColliderHandle, ColliderSet, ImpulseJointSet, NarrowPhase, RigidBodyHandle, RigidBodySet,
     RigidBodyType,
@@ -14,10 +17,10 @@ use rapier3d_f64::prelude::{
 /// Handles and attach-time poses of the drive's Rapier bodies.
 #[derive(Debug, Clone)]
 pub(super) struct RapierLink {
-    motor: RigidBodyHandle,
-    screw: RigidBodyHandle,
-    table: RigidBodyHandle,
-    base: RigidBodyHandle,
+    pub(super) motor: RigidBodyHandle,
+    pub(super) screw: RigidBodyHandle,
+    pub(super) table: RigidBodyHandle,
+    pub(super) base: RigidBodyHandle,
     motor0: Isometry3<f64>,
     screw0: Isometry3<f64>,
     table0: Isometry3<f64>,
@@ -29,6 +32,74 @@ pub(super) struct RapierLink {
     base_pose: Option<Isometry3<f64>>,
     /// Velocities of the dynamic bodies that touched the table at the last contact read.
     prev_vel: Vec<(RigidBodyHandle, Vector3<f64>)>,
+    /// Who integrates the drive's bodies.
+    pub(super) coupling: Coupling,
+}
+
+/// Who integrates the drive's rigid bodies in the caller's world.
+#[derive(Debug, Clone)]
+pub(super) enum Coupling {
+    /// The drive; its bodies are kinematic and follow the solution.
+    Kinematic,
+    /// Rapier, with the drive's forces as velocity increments ([`super::dynamic`]).
+    Dynamic(Box<DynamicState>),
+}
+
+impl RapierLink {
+    /// World pose of the table body for table coordinates `t6` (translation of the nut centre
+    /// and small rotation about it, in the frame's axes), the frame carried by `carry`. The
+    /// table body's origin is the nut centre (its URDF frame).
+    pub(super) fn table_pose(&self, carry: &Isometry3<f64>, t6: &Vector6<f64>) -> Isometry3<f64> {
+        let fr = self.frame0.rotation;
+        let t = fr * Vector3::new(t6[0], t6[1], t6[2]);
+        let psi = fr * Vector3::new(t6[3], t6[4], t6[5]);
+        carry
+            * Isometry3::from_parts(
+                Translation3::from(self.table0.translation.vector + t),
+                UnitQuaternion::from_scaled_axis(psi) * self.table0.rotation,
+            )
+    }
+
+    /// The table coordinates of a table-body pose (fixed frame): the inverse of
+    /// [`RapierLink::table_pose`].
+    pub(super) fn table_coords(&self, pose: &Isometry3<f64>) -> Vector6<f64> {
+        let inv = self.frame0.rotation.inverse();
+        let t = inv * (pose.translation.vector - self.table0.translation.vector);
+        let psi = inv * (pose.rotation * self.table0.rotation.inverse()).scaled_axis();
+        Vector6::new(t.x, t.y, t.z, psi.x, psi.y, psi.z)
+    }
+
+    /// The screw axis in the world (fixed frame).
+    pub(super) fn axis_world(&self) -> Vector3<f64> {
+        self.frame0.rotation * Vector3::x()
+    }
+
+    /// The drive frame's orientation at attach (world).
+    pub(super) fn frame0_rotation(&self) -> UnitQuaternion<f64> {
+        self.frame0.rotation
+    }
+
+    /// World pose of a body turned by `angle` about the screw axis from its pose at attach
+    /// `at0` (the motor rotor, the screw), the frame carried by `carry`.
+    pub(super) fn turned(
+        &self,
+        carry: &Isometry3<f64>,
+        at0: &Isometry3<f64>,
+        angle: f64,
+    ) -> Isometry3<f64> {
+        let about =
+            UnitQuaternion::from_axis_angle(&(self.frame0.rotation * Vector3::x_axis()), angle);
+        carry * Isometry3::from_parts(at0.translation, about * at0.rotation)
+    }
+
+    /// The motor angle of a motor-rotor pose (fixed frame), the turn chosen nearest `near`:
+    /// the inverse of [`RapierLink::turned`].
+    pub(super) fn motor_angle(&self, pose: &Isometry3<f64>, near: f64) -> f64 {
+        let rel = pose.rotation * self.motor0.rotation.inverse();
+        let phi = rel.scaled_axis().dot(&self.axis_world());
+        let tau = std::f64::consts::TAU;
+        near + (phi - near) - tau * ((phi - near) / tau).round()
+    }
 }
 
 /// The motion of a drive's frame (bed) carried by another body, e.g. the table of the axis
@@ -45,13 +116,33 @@ impl FeedDrive {
     /// Make the drive's Rapier bodies (motor rotor, screw, table) kinematic and let them
     /// follow this drive; their joints are removed (the drive's elements replace them). The
     /// bodies must have been inserted with the table at this drive's start position
-    /// (`RapierOptions::table_position`).
+    /// (`RapierOptions::table_position`). See [`FeedDrive::attach_to_rapier_dynamic`] for the
+    /// coupling in which Rapier integrates the table and the motor rotor.
     pub fn attach_to_rapier(
         &mut self,
         handles: &RapierHandles,
         bodies: &mut RigidBodySet,
         joints: &mut ImpulseJointSet,
     ) -> Result<(), SimError> {
+        let link = self.link_to(handles, bodies, Coupling::Kinematic)?;
+        for j in handles.joints.values() {
+            joints.remove(*j, true);
+        }
+        for h in [link.motor, link.screw, link.table] {
+            bodies[h].set_body_type(RigidBodyType::KinematicPositionBased, true);
+        }
+        self.rapier = Some(link);
+        self.sync_to_rapier(bodies);
+        Ok(())
+    }
+
+    /// The link to the drive's Rapier bodies as they are now (poses at attach).
+    pub(super) fn link_to(
+        &self,
+        handles: &RapierHandles,
+        bodies: &RigidBodySet,
+        coupling: Coupling,
+    ) -> Result<RapierLink, SimError> {
         let m = self.linear.model();
         let get = |l: &str| {
             handles
@@ -64,9 +155,6 @@ impl FeedDrive {
             get(&m.table.link)?,
             get(&m.base_link)?,
         );
-        for j in handles.joints.values() {
-            joints.remove(*j, true);
-        }
         let pose = |h: RigidBodyHandle| pose_from_rapier(bodies[h].position());
         let (motor0, screw0, table0, base0) = (pose(motor), pose(screw), pose(table), pose(base));
         // the table frame's origin is the nut centre on the screw axis, at x0 from the origin
@@ -78,7 +166,7 @@ impl FeedDrive {
             .filter(|(l, _)| handles.body(l) == Some(table))
             .map(|(_, c)| *c)
             .collect();
-        self.rapier = Some(RapierLink {
+        Ok(RapierLink {
             motor,
             screw,
             table,
@@ -91,12 +179,8 @@ impl FeedDrive {
             table_colliders,
             base_pose: None,
             prev_vel: Vec::new(),
-        });
-        for h in [motor, screw, table] {
-            bodies[h].set_body_type(RigidBodyType::KinematicPositionBased, true);
-        }
-        self.sync_to_rapier(bodies);
-        Ok(())
+            coupling,
+        })
     }
 
     /// The drive frame (screw axis = x, origin at the thrust bearing) in the world now: where
@@ -137,36 +221,25 @@ impl FeedDrive {
         let Some(l) = self.rapier.as_mut() else {
             return Err(SimError::NotAttached("set_base_motion"));
         };
+        if matches!(l.coupling, Coupling::Dynamic(_)) {
+            return Err(SimError::Coupling(
+                "a moving base needs the kinematic coupling (attach_to_rapier): with the \
+                 dynamic one the frame is fixed"
+                    .to_string(),
+            ));
+        }
         l.base_pose = Some(m.pose);
         let rot = self.frame().rotation;
         self.set_base_acceleration(rot.inverse() * m.acceleration)
     }
 
     /// World poses of the motor, screw and table bodies for the current state.
-    fn body_poses(&self, l: &RapierLink) -> [(RigidBodyHandle, Isometry3<f64>); 3] {
-        let fr = l.frame0.rotation;
-        let about_x =
-            |angle: f64| UnitQuaternion::from_axis_angle(&(fr * Vector3::x_axis()), angle);
-        let motor = Isometry3::from_parts(
-            l.motor0.translation,
-            about_x(self.motor_angle) * l.motor0.rotation,
-        );
-        let screw = Isometry3::from_parts(
-            l.screw0.translation,
-            about_x(self.screw_angle) * l.screw0.rotation,
-        );
-        let t6 = &self.table6;
-        let t = fr * Vector3::new(t6[0], t6[1], t6[2]);
-        let psi = fr * Vector3::new(t6[3], t6[4], t6[5]);
-        let table = Isometry3::from_parts(
-            Translation3::from(l.table0.translation.vector + t),
-            UnitQuaternion::from_scaled_axis(psi) * l.table0.rotation,
-        );
+    pub(super) fn body_poses(&self, l: &RapierLink) -> [(RigidBodyHandle, Isometry3<f64>); 3] {
         let c = self.carry(l);
         [
-            (l.motor, c * motor),
-            (l.screw, c * screw),
-            (l.table, c * table),
+            (l.motor, l.turned(&c, &l.motor0, self.motor_angle)),
+            (l.screw, l.turned(&c, &l.screw0, self.screw_angle)),
+            (l.table, l.table_pose(&c, &self.table6)),
         ]
     }
 
@@ -183,10 +256,11 @@ impl FeedDrive {
         self.frame().rotation * Vector3::new(a[0], a[1], a[2])
     }
 
-    /// Set the kinematic targets of the drive's Rapier bodies (and of the base body on a
-    /// moving base) to the current state (call after [`FeedDrive::step`] and before the
-    /// pipeline step).
-    pub fn sync_to_rapier(&self, bodies: &mut RigidBodySet) {
+    /// Hand the drive's state to its Rapier bodies (call after [`FeedDrive::step`] and before
+    /// the pipeline step): kinematic bodies get their targets (and the base body on a moving
+    /// base); with the dynamic coupling the table and the motor rotor get the velocities that
+    /// carry them to the drive's solution over the step ([`crate::sim`] § Dynamic coupling).
+    pub fn sync_to_rapier(&mut self, bodies: &mut RigidBodySet) {
         let Some(l) = &self.rapier else { return };
         if let Some(p) = l.base_pose {
             if let Some(b) = bodies.get_mut(l.base) {
@@ -196,10 +270,21 @@ impl FeedDrive {
                 b.set_next_kinematic_position(pose_to_rapier(&p));
             }
         }
-        for (h, p) in self.body_poses(l) {
+        let poses = self.body_poses(l);
+        let dynamic = match &l.coupling {
+            Coupling::Kinematic => None,
+            Coupling::Dynamic(d) => Some(d.dynamic_bodies(l)),
+        };
+        for (h, p) in poses {
+            if dynamic.as_ref().is_some_and(|d| d.contains(&h)) {
+                continue;
+            }
             if let Some(b) = bodies.get_mut(h) {
                 b.set_next_kinematic_position(pose_to_rapier(&p));
             }
+        }
+        if dynamic.is_some() {
+            self.push_drift(bodies, &poses);
         }
     }
 
@@ -277,6 +362,10 @@ impl FeedDrive {
         let tc = table_contacts(narrow, bodies, colliders, &l.table_colliders, nut, dt);
         if !tc.wrench.is_finite() {
             return Err(SimError::NonFinite { t: self.time() });
+        }
+        if matches!(l.coupling, Coupling::Dynamic(_)) {
+            // Rapier has already applied it to the table, which it integrates
+            return Ok(tc.wrench);
         }
         let mut local = self.wrench_to_local(&tc.wrench);
         let model = self.linear.model();

@@ -159,6 +159,7 @@
 
 mod contact;
 mod drive;
+mod dynamic;
 mod embed;
 mod newmark;
 mod profile;
