@@ -1,12 +1,13 @@
-//! One co-simulated step of the default drive (drive step + kinematic sync + Rapier pipeline
-//! step) against a bare Rapier step of the same bodies and joints with no plugin, measured in
-//! the same run (issue 3 target: ≤ 1.5×, and ≥ 100 000 steps/s).
+//! One co-simulated step of the default drive (drive step + sync + Rapier pipeline step, with
+//! the kinematic and with the dynamic coupling) against a bare Rapier step of the same bodies
+//! and joints with no plugin, measured in the same run (issue 3 target: ≤ 1.5×, and ≥ 100 000
+//! steps/s).
 //!
 //! Two measurements:
 //!
 //! * **interleaved** (printed first): 3000 rounds, each a batch of 100 bare steps, 100
-//!   co-simulated steps and 100 drive steps alone (the order rotates from round to round), and
-//!   the median of the per-round ratios co-simulated / bare, with its quartiles and a 95 %
+//!   co-simulated steps with each coupling and 100 drive steps alone (the order rotates from
+//!   round to round), and the median of the per-round ratios co-simulated / bare, with its quartiles and a 95 %
 //!   confidence interval. The machine is shared, and its speed drifts by ±20 % (and more) over
 //!   the seconds criterion spends on one benchmark before the next; within a round the batches
 //!   are a millisecond apart, so the drift cancels in the ratio. A batch that the scheduler
@@ -64,22 +65,32 @@ struct CoSim {
     drive: FeedDrive,
     world: RapierWorld,
     k: u64,
+    /// Rapier integrates the table and the motor rotor (`attach_to_rapier_dynamic`).
+    dynamic: bool,
 }
 
 impl CoSim {
-    fn new() -> CoSim {
+    fn new(dynamic: bool) -> CoSim {
         let mut h = None;
         let mut world = world(&mut h);
         let model = samples::default_drive();
         let mut drive = FeedDrive::new(&model, 0.2, &SimOptions::default()).unwrap();
-        drive
-            .attach_to_rapier(
-                h.as_ref().unwrap(),
-                &mut world.bodies,
-                &mut world.impulse_joints,
-            )
-            .unwrap();
-        CoSim { drive, world, k: 0 }
+        let (h, bodies, joints) = (
+            h.as_ref().unwrap(),
+            &mut world.bodies,
+            &mut world.impulse_joints,
+        );
+        if dynamic {
+            drive.attach_to_rapier_dynamic(h, bodies, joints).unwrap();
+        } else {
+            drive.attach_to_rapier(h, bodies, joints).unwrap();
+        }
+        CoSim {
+            drive,
+            world,
+            k: 0,
+            dynamic,
+        }
     }
 
     fn step(&mut self) {
@@ -95,6 +106,11 @@ impl CoSim {
         self.drive.step(DT).unwrap();
         self.drive.sync_to_rapier(&mut self.world.bodies);
         self.world.step();
+        if self.dynamic {
+            self.drive
+                .sync_from_rapier(&mut self.world.bodies, DT)
+                .unwrap();
+        }
     }
 }
 
@@ -183,34 +199,39 @@ fn interleaved(_c: &mut Criterion) {
         env("COSIM_BATCH", n).max(1),
     );
     let mut bare = bare_world();
-    let mut co = CoSim::new();
+    let mut co = CoSim::new(false);
+    let mut co_dyn = CoSim::new(true);
     let mut alone = FeedDrive::new(&samples::default_drive(), 0.2, &SimOptions::default()).unwrap();
     // warm-up: caches, branch predictors, the drive past its first pulse
     for _ in 0..2000 {
         bare.step();
         co.step();
+        co_dyn.step();
         alone.step(DT).unwrap();
     }
-    let (mut tb, mut tc, mut td) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut r_co, mut r_alone) = (Vec::new(), Vec::new());
+    let (mut tb, mut tc, mut tdy, mut td) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut r_co, mut r_dyn, mut r_alone) = (Vec::new(), Vec::new(), Vec::new());
     for round in 0..rounds {
-        let (mut b, mut c, mut d) = (0.0, 0.0, 0.0);
+        let (mut b, mut c, mut y, mut d) = (0.0, 0.0, 0.0, 0.0);
         // rotate the order, so that no batch always follows the same one
-        for slot in 0..3 {
-            match (slot + round) % 3 {
+        for slot in 0..4 {
+            match (slot + round) % 4 {
                 0 => b = batch(n, || bare.step()),
                 1 => c = batch(n, || co.step()),
+                2 => y = batch(n, || co_dyn.step()),
                 _ => d = batch(n, || alone.step(DT).unwrap()),
             }
         }
         tb.push(b);
         tc.push(c);
+        tdy.push(y);
         td.push(d);
         r_co.push(c / b);
+        r_dyn.push(y / b);
         r_alone.push(d / b);
     }
-    let (tb, tc, td) = (sorted(tb), sorted(tc), sorted(td));
-    let (r_co, r_alone) = (sorted(r_co), sorted(r_alone));
+    let (tb, tc, tdy, td) = (sorted(tb), sorted(tc), sorted(tdy), sorted(td));
+    let (r_co, r_dyn, r_alone) = (sorted(r_co), sorted(r_dyn), sorted(r_alone));
     let us = |v: &[f64]| {
         format!(
             "median {:6.2} µs  (quartiles {:.2}–{:.2})",
@@ -232,10 +253,15 @@ fn interleaved(_c: &mut Criterion) {
     println!("\n== interleaved: {rounds} rounds of {n}-step batches (bare, co-simulated, drive alone) ==");
     println!("bare Rapier step            {}", us(&tb));
     println!("co-simulated step           {}", us(&tc));
+    println!("  dynamic coupling          {}", us(&tdy));
     println!("drive step alone            {}", us(&td));
     println!(
         "ratio co-simulated / bare   {}   target ≤ 1.5",
         ratio(&r_co)
+    );
+    println!(
+        "  dynamic coupling / bare   {}   target ≤ 1.5",
+        ratio(&r_dyn)
     );
     println!("ratio drive alone / bare    {}", ratio(&r_alone));
     let (lo, hi) = median_ci(&r_co);
@@ -247,8 +273,9 @@ fn interleaved(_c: &mut Criterion) {
         quantile(&tc, 0.1) / quantile(&tb, 0.1)
     );
     println!(
-        "co-simulated steps per second: {:.0}   target ≥ 100 000\n",
-        1.0 / quantile(&tc, 0.5)
+        "co-simulated steps per second: {:.0} (dynamic coupling {:.0})   target ≥ 100 000\n",
+        1.0 / quantile(&tc, 0.5),
+        1.0 / quantile(&tdy, 0.5)
     );
 }
 
@@ -258,9 +285,13 @@ fn bench(c: &mut Criterion) {
         "bare Rapier step (same bodies and joints, no plugin)",
         |b| b.iter(|| bare.step()),
     );
-    let mut co = CoSim::new();
+    let mut co = CoSim::new(false);
     c.bench_function("co-simulated step (drive + sync + Rapier)", |b| {
         b.iter(|| co.step())
+    });
+    let mut co_dyn = CoSim::new(true);
+    c.bench_function("co-simulated step, dynamic coupling", |b| {
+        b.iter(|| co_dyn.step())
     });
     let mut d2 = FeedDrive::new(&samples::default_drive(), 0.2, &SimOptions::default()).unwrap();
     c.bench_function("drive step alone", |b| b.iter(|| d2.step(DT).unwrap()));

@@ -96,6 +96,30 @@ pub fn gemv_slices(y: &mut [f64], alpha: f64, a: &DMatrix<f64>, x: &[f64], beta:
     gemv_slices_with(Kernel::detect(), y, alpha, a, x, beta);
 }
 
+/// `xᵀ y` with eight independent partial sums, which the compiler vectorises (a plain
+/// `map(·).sum()` is one serial chain of additions: four cycles per entry).
+///
+/// # Panics
+/// If the lengths differ.
+#[must_use]
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+    assert_eq!(x.len(), y.len(), "dot: lengths {} and {}", x.len(), y.len());
+    let mut acc = [0.0; 8];
+    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
+    let tail: f64 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(a, b)| a * b)
+        .sum();
+    for (a, b) in xc.zip(yc) {
+        for k in 0..8 {
+            acc[k] += a[k] * b[k];
+        }
+    }
+    (acc[0] + acc[4]) + (acc[1] + acc[5]) + (acc[2] + acc[6]) + (acc[3] + acc[7]) + tail
+}
+
 /// [`gemv`] with a given kernel; a kernel this CPU does not run ([`Kernel::is_available`])
 /// falls back to [`Kernel::Generic`].
 ///
@@ -337,6 +361,23 @@ mod x86 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The partial-sum dot product equals the plain one to round-off, for every length
+    /// (chunks and tail).
+    #[test]
+    fn dot_matches_the_plain_sum() {
+        for n in 0..40 {
+            let a = random(n, 1, 7);
+            let b = random(n, 1, 11);
+            let plain: f64 = a.iter().zip(b.iter()).map(|(x, y)| x * y).sum();
+            let scale: f64 = a.iter().zip(b.iter()).map(|(x, y)| (x * y).abs()).sum();
+            let d = dot(a.as_slice(), b.as_slice());
+            assert!(
+                (d - plain).abs() <= 1e-14 * scale.max(1e-300),
+                "{n}: {d} vs {plain}"
+            );
+        }
+    }
 
     /// A reproducible pseudo-random matrix (SplitMix64), entries in (−1, 1) over six decades.
     fn random(m: usize, n: usize, seed: u64) -> DMatrix<f64> {

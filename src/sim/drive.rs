@@ -5,7 +5,7 @@ use super::rigid::RigidVectors;
 use super::wrench::Wrench;
 use crate::coords::SparseRow;
 use crate::elements::{Context, ElementHandle};
-use crate::linalg::matvec::{gemv, gemv_slices};
+use crate::linalg::matvec::{dot, gemv, gemv_slices};
 use crate::linear::{
     Channel, LinearDrive, LinearError, LinearOptions, LinearSystem, ScrewBasisKind,
 };
@@ -277,6 +277,9 @@ pub struct FeedDrive {
     /// `M⁻¹` of the current basis (the equilibrium acceleration after the Rapier world moved
     /// the drive's bodies, dynamic coupling).
     m_inv: DMatrix<f64>,
+    /// `M⁻¹ K_lin` and `M⁻¹ C_lin` (linear drives: the acceleration change of a body jump).
+    mk: DMatrix<f64>,
+    mc: DMatrix<f64>,
     /// The reduced coordinates that are a body's own physical coordinate (motor angle, table
     /// coordinates): the ones Rapier integrates with the dynamic coupling.
     pub(super) body_cols: BodyColumns,
@@ -314,6 +317,11 @@ impl BodyColumns {
             table: std::array::from_fn(|i| identity(c.table(i))),
         }
     }
+}
+
+/// Column `c` of a matrix with `n` rows, as a slice (column-major storage).
+fn col(m: &DMatrix<f64>, c: usize, n: usize) -> &[f64] {
+    &m.as_slice()[c * n..(c + 1) * n]
 }
 
 /// Whether every entry is finite (no NaN, no ±inf). A fold without early exit, which the
@@ -398,6 +406,8 @@ impl FeedDrive {
             since_check: 0,
             since_refresh: 0,
             m_inv: DMatrix::zeros(0, 0),
+            mk: DMatrix::zeros(0, 0),
+            mc: DMatrix::zeros(0, 0),
             body_cols: BodyColumns::default(),
         };
         d.m_inv = Self::mass_inverse(&d.sys)?;
@@ -415,11 +425,16 @@ impl FeedDrive {
             .ok_or_else(|| SimError::Coupling("the reduced mass matrix is singular".to_string()))
     }
 
-    /// `A⁻¹ K_lin`, `A⁻¹ C_lin` for the current iteration matrix (linear drives only).
+    /// `A⁻¹ K_lin`, `A⁻¹ C_lin` for the current iteration matrix, `M⁻¹ K_lin`, `M⁻¹ C_lin`
+    /// (linear drives only).
     fn step_matrices(&mut self) {
         if self.nonlinear.is_empty() {
             self.sk = self.integ.inverse() * &self.k_lin;
             self.sc = self.integ.inverse() * &self.c_lin;
+            if self.m_inv.nrows() == self.k_lin.nrows() {
+                self.mk = &self.m_inv * &self.k_lin;
+                self.mc = &self.m_inv * &self.c_lin;
+            }
         }
     }
 
@@ -654,8 +669,8 @@ impl FeedDrive {
 
     /// The physical motor angle, screw angle and table coordinates from the state.
     fn update_physical(&mut self) {
-        self.motor_angle = self.rigid.t_motor.dot(&self.q);
-        self.screw_angle = self.rigid.t_screw.dot(&self.q);
+        self.motor_angle = dot(self.rigid.t_motor.as_slice(), self.q.as_slice());
+        self.screw_angle = dot(self.rigid.t_screw.as_slice(), self.q.as_slice());
         let mut t6 = Vector6::zeros();
         gemv_slices(
             t6.as_mut_slice(),
@@ -1117,7 +1132,7 @@ impl FeedDrive {
 
     /// The motor rotor's angular velocity relative to the frame [rad/s].
     pub(super) fn motor_velocity(&self) -> f64 {
-        self.rigid.t_motor.dot(&self.v)
+        dot(self.rigid.t_motor.as_slice(), self.v.as_slice())
     }
 
     /// The nonlinear elements' stored energy at `q`.
@@ -1145,6 +1160,55 @@ impl FeedDrive {
         if !set.iter().all(|(_, q, v)| q.is_finite() && v.is_finite()) {
             return Err(SimError::NonFinite { t: self.time });
         }
+        // nothing touched the bodies (their velocities came back bit for bit, their poses to
+        // the round-off of Rapier's position sums): the drive's state stands, and the next
+        // drift starts from Rapier's pose, so the round-off does not accumulate
+        let untouched = set.iter().all(|&(c, q, v)| {
+            v == self.v[c] && (q - self.q[c]).abs() <= 1e-14 + 16.0 * f64::EPSILON * q.abs()
+        });
+        if untouched {
+            return Ok(());
+        }
+        if !self.nonlinear.is_empty() {
+            return self.impose_body_state_nonlinear(set);
+        }
+        // linear drive: the changes `Δq`, `Δq̇` sit in a few coordinates, so the energy change
+        // `Δq̇ᵀM q̇ + ½ Δq̇ᵀM Δq̇ + Δqᵀ K q + ½ Δqᵀ K Δq` and the acceleration change
+        // `Δq̈ = −M⁻¹ (K Δq + C Δq̇)` (the previous state was in equilibrium) are sums over them
+        // — and free of the cancellation of two large energies
+        let n = self.q.len();
+        let (m, k) = (&self.sys.m, &self.k_lin_pot);
+        let mut de = 0.0;
+        for (i, &(ci, q, v)) in set.iter().enumerate() {
+            let (dq, dv) = (q - self.q[ci], v - self.v[ci]);
+            // (columns: M and the conservative K are symmetric)
+            de += dv * dot(col(m, ci, n), self.v.as_slice())
+                + dq * dot(col(k, ci, n), self.q.as_slice());
+            for &(cj, qj, vj) in set.iter().take(i + 1) {
+                let (dqj, dvj) = (qj - self.q[cj], vj - self.v[cj]);
+                let w = if cj == ci { 0.5 } else { 1.0 };
+                de += w * (dv * m[(ci, cj)] * dvj + dq * k[(ci, cj)] * dqj);
+            }
+        }
+        for &(c, q, v) in set {
+            let (dq, dv) = (q - self.q[c], v - self.v[c]);
+            let (mk, mc) = (col(&self.mk, c, n), col(&self.mc, c, n));
+            for ((a, &x), &y) in self.a.as_mut_slice().iter_mut().zip(mk).zip(mc) {
+                *a -= dq * x + dv * y;
+            }
+        }
+        for &(c, q, v) in set {
+            self.q[c] = q;
+            self.v[c] = v;
+        }
+        self.energy.world_work += de;
+        self.update_physical();
+        Ok(())
+    }
+
+    /// [`FeedDrive::impose_body_state`] with nonlinear elements: the equilibrium and the
+    /// energies evaluated whole.
+    fn impose_body_state_nonlinear(&mut self, set: &[(usize, f64, f64)]) -> Result<(), SimError> {
         let mut tmp = DVector::zeros(self.q.len());
         let e0 = self.mechanical_energy(&mut tmp);
         let v_nl0 = self.nonlinear_potential(&self.q);

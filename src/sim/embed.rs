@@ -320,6 +320,10 @@ impl FeedDrive {
     /// table in the next [`FeedDrive::step`]. Returns the contact load (world, about the nut
     /// centre; before any payload compensation).
     ///
+    /// With the dynamic coupling ([`FeedDrive::attach_to_rapier_dynamic`]) Rapier has already
+    /// applied that load to the table it integrates: the call only returns it (nothing is fed
+    /// back, no added-mass limit).
+    ///
     /// The exchange is lagged by one step (the contact force of step k loads the drive in step
     /// k + 1), an explicit coupling: a body that rides on the table is seen with its inertia
     /// one step late (explicit added mass), which is unstable once that mass approaches the

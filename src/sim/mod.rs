@@ -4,21 +4,41 @@
 //! # Coupling design (and why)
 //!
 //! The drive's own dynamics — motor rotor, flexible screw (reduced), table, and every element
-//! between them — are integrated by feeddrive with the **average-acceleration Newmark** scheme
+//! between them — are solved by feeddrive with the **average-acceleration Newmark** scheme
 //! (trapezoidal rule), which is unconditionally stable and, for a linear undamped system,
 //! conserves energy exactly. Each step calls every element's force law (and its tangent for
 //! the Newton iterations of nonlinear elements): the same element code as the linear analysis.
-//! The drive's Rapier bodies are made kinematic and follow the solution, so the caller's other
-//! bodies (a workpiece, fixtures) see them move and collide with them.
+//! Two couplings put the drive into a caller's Rapier world:
 //!
-//! Why not let Rapier integrate the drive's bodies under forces from `add_force`: measured
-//! (rapier3d-f64 0.36.1, `../shared/DESIGN.md`), Rapier's own springs add numerical damping
-//! ζ ≈ ω·h_sub/2 (2.9 % with 4 substeps at 746 Hz), and a stiff spring applied by `add_force`
-//! pumps energy with more than one substep (ζ = −4.4 %); even the best explicit correction
-//! drifts by 1e-4 of the energy per second. The drive's interface stiffnesses (1e8–1e9 N/m)
-//! make those errors as large as the real damping, which would falsify FRF peaks. Integrating
-//! the drive implicitly makes its energy balance exact and independent of the substep count
-//! the rest of the world needs for its contacts.
+//! * **Dynamic** ([`FeedDrive::attach_to_rapier_dynamic`]): **Rapier integrates the drive's
+//!   rigid bodies** — the table as a free dynamic body, the motor rotor on its revolute joint —
+//!   together with their contacts and joints, in the same solve as the caller's bodies. The
+//!   drive's forces reach them as the velocity increment of its implicit solve (each body gets
+//!   the velocity that carries it to the solution over the step), and what Rapier's contacts
+//!   and joints changed comes back into the drive after the pipeline step. Without contacts
+//!   the bodies land on the implicit solution whatever the substep count (1, 4, 8 substeps:
+//!   within 1e-8 of the drive run alone, energy balance 1e-11 over 1 s); a 30 kg workpiece on
+//!   the 20 kg table rings at the modes of the model that carries it as payload (within
+//!   0.6 %), with no payload in the model (`tests/sim_dynamic.rs`). The flexible screw is
+//!   kinematic and follows the drive. Details, the stability argument and the requirements
+//!   (fixed frame, pipeline step = drive step): [`FeedDrive::attach_to_rapier_dynamic`] and
+//!   the `dynamic` module's notes.
+//! * **Kinematic** ([`FeedDrive::attach_to_rapier`]): the drive's bodies are kinematic and
+//!   follow the solution; the caller's bodies collide with them, and the contact loads come
+//!   back one step late ([`FeedDrive::read_contacts`]), which limits the mass a body resting on
+//!   the table may have unless it is the model's payload. It is the coupling of a drive on a
+//!   moving base (stacked axes, [`Mount`]).
+//!
+//! Why the drive's forces do not go to Rapier as forces (`add_force`) or as Rapier springs:
+//! measured (rapier3d-f64 0.36.1, `../shared/DESIGN.md`), Rapier's own springs add numerical
+//! damping ζ ≈ ω·h_sub/2 (2.9 % with 4 substeps at 746 Hz), and a stiff spring applied by
+//! `add_force` once per step pumps energy with more than one substep (ζ = −4.4 %): Rapier
+//! advances a substep as `v += F h/N; x += v h/N`, so a force constant over the step moves the
+//! body by `(N+1)/(2N)·F h²/m` instead of the symplectic `F h²/m`, and the one-step map gains
+//! `det = 1 + (1 − (N+1)/(2N))·(ω h)²` per step (−4.4 % at N = 4, 746 Hz, 50 µs: the
+//! measured value). A velocity set before the step is integrated to the same pose by every
+//! substep count. The drive's interface stiffnesses (1e8–1e9 N/m) would make the force
+//! couplings' errors as large as the real damping, which would falsify FRF peaks.
 //!
 //! # Step size: stability and accuracy
 //!
@@ -36,9 +56,11 @@
 //!
 //! The caller owns the Rapier sets and the pipeline; the drive is inserted into them from its
 //! URDF, attached, and stepped before every pipeline step. Per step: set the inputs,
-//! [`FeedDrive::step`], [`FeedDrive::sync_to_rapier`] (the drive's bodies become kinematic
-//! targets), `PhysicsPipeline::step`, [`FeedDrive::read_contacts`] (what the world did to
-//! the table comes back into the drive at the next step). A 2 kg block resting on the table:
+//! [`FeedDrive::step`], [`FeedDrive::sync_to_rapier`] (the table and the motor rotor get the
+//! velocities of the drive's solution, the screw its kinematic target),
+//! `PhysicsPipeline::step` (Rapier integrates the bodies, their contacts and joints),
+//! [`FeedDrive::sync_from_rapier`] (what the world did to them comes back into the drive).
+//! A 2 kg block resting on the table, carried along by a torque pulse:
 //!
 //! ```
 //! use feeddrive::sim::{FeedDrive, SimOptions};
@@ -55,13 +77,7 @@
 //!     (IslandManager::new(), DefaultBroadPhase::new(), NarrowPhase::new());
 //! let mut pipeline = PhysicsPipeline::new();
 //! let dt = 5e-5;
-//! let params = IntegrationParameters {
-//!     dt,
-//!     num_solver_iterations: 4,
-//!     // friction per contact point, so that read_contacts sees it
-//!     friction_model: FrictionModel::Coulomb,
-//!     ..Default::default()
-//! };
+//! let params = IntegrationParameters { dt, num_solver_iterations: 4, ..Default::default() };
 //! let gravity = Vector::new(0.0, 0.0, -9.81);
 //!
 //! // the drive: its URDF inserted into the user's sets, table at 0.2 m
@@ -78,7 +94,9 @@
 //!     &RapierOptions { table_position: Some(x0), ..Default::default() },
 //! )?;
 //! let mut drive = FeedDrive::new(&loaded.model, x0, &SimOptions::default())?;
-//! drive.attach_to_rapier(&handles, &mut bodies, &mut joints)?;
+//! drive.attach_to_rapier_dynamic(&handles, &mut bodies, &mut joints)?;
+//! let table = handles.body("table").unwrap();
+//! assert!(bodies[table].is_dynamic());
 //!
 //! // the user's body: a 2 kg block on the table plate (top 0.075 m above the screw axis)
 //! let block = bodies.insert(
@@ -100,17 +118,26 @@
 //!         gravity, &params, &mut islands, &mut broad, &mut narrow, &mut bodies,
 //!         &mut colliders, &mut joints, &mut multibody, &mut soft, &mut ccd, &(), &(),
 //!     );
+//!     drive.sync_from_rapier(&mut bodies, dt)?;
+//!     // the contact load on the table, for the user to look at (Rapier has applied it)
 //!     contact = Some(drive.read_contacts(&narrow, &bodies, &colliders, dt)?);
 //! }
 //! // the motor turned, the table carried the block along, the block weighs on the table
 //! assert!(drive.output("motor.angle")? > 0.0);
 //! assert!(bodies[block].translation().x > x0);
+//! assert!((bodies[table].translation().x - drive.table_position()).abs() < 1e-12);
 //! let f = contact.unwrap().force;
 //! assert!(f.z < -5.0 && f.z > -40.0, "{f:?}");
+//! // the energy balance holds, with what the block did to the table as the world's work
 //! let e = drive.energy();
-//! assert!(e.balance_error().abs() < 1e-6 * e.input_work);
+//! assert!(e.balance_error().abs() < 1e-6 * (e.input_work + e.world_work.abs()));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! With the kinematic coupling the loop is the same with [`FeedDrive::attach_to_rapier`] and
+//! [`FeedDrive::read_contacts`] feeding the contact back in place of
+//! [`FeedDrive::sync_from_rapier`] (`IntegrationParameters::friction_model =
+//! FrictionModel::Coulomb` so that friction on the table reaches the drive).
 //!
 //! Without a Rapier world the drive runs alone: `drive.set_input(…)`, `drive.step(dt)`.
 //! `examples/embed_in_machine.rs` builds a whole X–Y table this way (two drives, a
