@@ -275,3 +275,65 @@ fn a_heavy_body_on_the_table_takes_part_in_its_dynamics_through_rapier_contact()
         );
     }
 }
+
+/// A servo-controlled feed move, 30 mm at 3 cm/s (paper 004), with Rapier integrating the
+/// table and the motor rotor: the nut moves along the screw (the reduced basis is rebuilt every
+/// millimetre), the rotor turns one and a half times on its revolute joint (20 mm lead) (its angle is read
+/// back across ±π), and the run equals the drive run alone.
+#[test]
+fn a_feed_move_with_rapier_integrating_the_bodies_equals_the_drive_alone() {
+    use feeddrive::sim::{MoveProfile, Servo};
+    let (x0, stroke) = (0.1, 0.03);
+    let model = samples::default_drive();
+    let profile = MoveProfile::jerk_limited(x0, x0 + stroke, 0.03, 1.0, 100.0).unwrap();
+    let t_end = profile.duration() + 0.05;
+    let mut alone = FeedDrive::new(&model, x0, &SimOptions::default()).unwrap();
+    let mut servo = Servo::from_model(&model).unwrap();
+    let mut reference = Vec::new();
+    while alone.time() < t_end {
+        let sp = profile.at(alone.time());
+        servo.step(&mut alone, &sp, DT).unwrap();
+        reference.push((alone.table_position(), alone.output("motor.angle").unwrap()));
+    }
+    let (mut w, h, mut drive) = world(x0, 4);
+    let mut servo = Servo::from_model(&model).unwrap();
+    let motor = h.body("motor_rotor").unwrap();
+    let table = h.body("table").unwrap();
+    let (mut worst_x, mut worst_angle) = (0.0f64, 0.0f64);
+    for &(x_ref, angle_ref) in &reference {
+        let sp = profile.at(drive.time());
+        servo.step(&mut drive, &sp, DT).unwrap();
+        drive.sync_to_rapier(&mut w.bodies);
+        w.step();
+        drive.sync_from_rapier(&mut w.bodies, DT).unwrap();
+        worst_x = worst_x.max((drive.table_position() - x_ref).abs());
+        worst_angle = worst_angle.max((drive.output("motor.angle").unwrap() - angle_ref).abs());
+    }
+    let angle = drive.output("motor.angle").unwrap();
+    let e = drive.energy();
+    println!(
+        "table at {:.6} m (Rapier {:.6} m), motor {angle:.3} rad; worst |Δx| {worst_x:e} m, \
+         |Δθ| {worst_angle:e} rad; balance {:e} J, input {:e} J, world {:e} J",
+        drive.table_position(),
+        w.bodies[table].translation().x,
+        e.balance_error(),
+        e.input_work,
+        e.world_work
+    );
+    assert!(angle > 1.4 * std::f64::consts::TAU, "{angle} rad");
+    assert!((drive.table_position() - (x0 + stroke)).abs() < 1e-4);
+    assert!((w.bodies[table].translation().x - drive.table_position()).abs() < 1e-12);
+    // Rapier's rotor pose is the drive's angle (mod 2π)
+    let r = w.bodies[motor].rotation();
+    let rapier_angle = 2.0 * r.x.atan2(r.w);
+    let d = (rapier_angle - angle).rem_euclid(std::f64::consts::TAU);
+    assert!(
+        d.min(std::f64::consts::TAU - d) < 1e-9,
+        "{rapier_angle} vs {angle}"
+    );
+    // equal to the drive alone (measured 7e-13 m, 2.2e-10 rad: the rotor's linearised rotation
+    // in Rapier, (ω h)³/12 per step, and round-off)
+    assert!(worst_x < 1e-10, "{worst_x} m");
+    assert!(worst_angle < 1e-8, "{worst_angle} rad");
+    assert!(e.balance_error().abs() < 1e-6 * e.input_work.abs().max(e.world_work.abs()));
+}
