@@ -171,8 +171,13 @@ pub fn compare(measured: &MeasuredModes, opts: &DiagnoseOptions) -> Option<Level
             .max_by(|a, b| a.sigma.abs().total_cmp(&b.sigma.abs()))
             .expect("significant: at least one shift");
         summary.push(format!(
-            "the modes move with the excitation level (χ² = {chi2:.1} > {chi2_threshold:.1} over {} paired modes): the frequencies {trend} as the level rises, by up to {:+.2} % (mode {} at {:.0} mm, {:.1} → {:.1} Hz, {:.1} σ). A linear model cannot show this; routed to the time-domain check: {}",
+            "the modes move with the excitation level (χ² = {chi2:.1} > {chi2_threshold:.1} over {} paired modes): the frequencies {} as the level rises, by up to {:+.2} % (mode {} at {:.0} mm, {:.1} → {:.1} Hz, {:.1} σ). A linear model cannot show this; routed to the time-domain check: {}",
             shifts.len(),
+            match trend {
+                "falls" => "fall",
+                "rises" => "rise",
+                _ => "move both ways",
+            },
             worst.rel_shift * 100.0,
             worst.mode,
             worst.position_m * 1e3,

@@ -840,6 +840,26 @@ pub fn diagnose(
         evidence.extend(time_domain_checks.iter().map(|c| c.note.clone()));
         let consistent: Vec<&time_domain::TimeDomainCheck> =
             time_domain_checks.iter().filter(|c| c.consistent).collect();
+        // a linear discrepancy left at the highest level that the one consistent nonlinear
+        // candidate removes there (within the measurement's own 3 σ, no model tolerance) is
+        // that candidate's too: backlash, say, still acts at the highest level
+        let explains_highest = |c: &time_domain::TimeDomainCheck| {
+            c.high_level_error
+                .is_some_and(|e| e.abs() <= 3.0 * c.measured_sigma / std::f64::consts::SQRT_2)
+        };
+        if let ([one], Verdict::Unexplained) = (consistent.as_slice(), verdict) {
+            if explains_highest(one) {
+                evidence.push(format!(
+                    "no linear candidate explains the highest level, but `{}` does: {:+.2} % off the measured frequency there, within 3 σ of the measurement",
+                    one.effect,
+                    one.high_level_error.unwrap_or(0.0) * 100.0
+                ));
+                verdict = Verdict::None;
+                effect = "none".into();
+                effects.clear();
+                updated = baseline.clone();
+            }
+        }
         match (consistent.as_slice(), verdict) {
             ([one], Verdict::Named | Verdict::None) => {
                 if let Some(v) = one.best_value {

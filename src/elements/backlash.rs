@@ -10,13 +10,19 @@
 //! that a purely axial motion engages every ball at exactly `±w/2`:
 //!
 //! ```text
-//! e_i = |δ_i| − h_i                       penetration beyond the clearance [m]
-//! Q_i = max(0, k e_i + c sgn(δ_i) δ̇_i)    contact force, only while e_i > 0 (pushes, never pulls)
-//! f_i = sgn(δ_i) Q_i                      (f_i = 0 inside the band)
+//! e_i = |δ_i| − h_i                              penetration beyond the clearance [m]
+//! Q_i = max(0, k e_i + c φ(e_i) sgn(δ_i) δ̇_i)    contact force, only while e_i > 0 (pushes, never pulls)
+//! f_i = sgn(δ_i) Q_i                             (f_i = 0 inside the band)
 //! ```
 //!
-//! with `k`, `c` the interface's ball stiffness [N/m] and damping [N·s/m]. For `w = 0` it is the
-//! linear interface (at `δ̇ = 0`, and for any `δ̇` while the balls are pressed).
+//! with `k`, `c` the interface's ball stiffness [N/m] and damping [N·s/m], and `φ` the contact
+//! damping's ramp: a cubic step `3r² − 2r³`, `r = e_i/e_r`, from 0 at first touch to 1 at a
+//! penetration `e_r = 0.1·h_i` ([`super::contact_damping`]; the damping ramp of ADAMS' `IMPACT`
+//! function). Without it the force would jump by `c·δ̇` when a ball engages: a discontinuous
+//! residual, on which the time-domain drive's Newton iteration stalled under random excitation
+//! through the band (measured: no convergence at t = 22 ms, 0.3 N·m rms, h = 0.1 ms, with and
+//! without a full-Newton line search; with the ramp it converges). For `w = 0` it is the linear
+//! interface (at `δ̇ = 0`, and for any `δ̇` while the balls are pressed).
 //!
 //! # Why a wrapper
 //!
@@ -39,6 +45,7 @@
 //! transmitted. The behaviour of a loaded nut (pressed against one flank) is a time-domain
 //! result. The `thrust-torque` element keeps its own linear thrust, unaware of the band.
 
+use super::contact_damping::{damping_ramp, DAMPING_RAMP};
 use super::parameter::{check, ParameterError};
 use super::{Context, Element, NutInterface, Tangent};
 use crate::coords::SparseRow;
@@ -85,11 +92,13 @@ impl Backlash {
             return (0.0, 0.0, 0.0);
         }
         let s = d.signum();
-        let q = self.nut.k_ball * e + self.nut.c_ball * s * v;
+        let (phi, dphi) = damping_ramp(e, DAMPING_RAMP * self.clearance[i]);
+        let c = self.nut.c_ball;
+        let q = self.nut.k_ball * e + c * phi * s * v;
         if q <= 0.0 {
             (0.0, 0.0, 0.0)
         } else {
-            (s * q, self.nut.k_ball, self.nut.c_ball)
+            (s * q, self.nut.k_ball + c * dphi * s * v, c * phi)
         }
     }
 }
@@ -136,6 +145,34 @@ impl Element for Backlash {
 mod tests {
     use super::*;
     use crate::model::samples::default_drive;
+
+    /// The force is continuous where a ball engages, whatever its velocity (the damping ramps
+    /// up from zero), and has the full `k e + c δ̇` beyond the ramp; the tangent is the
+    /// derivative of that law (central differences).
+    #[test]
+    fn contact_force_is_continuous_at_engagement() {
+        let e = Backlash::new(NutInterface::from_model(&default_drive()), 4e-6).unwrap();
+        let (k, c) = (e.nut.k_ball, e.nut.c_ball);
+        let h = e.clearance()[0];
+        let v = 0.01;
+        // first touch: the force tends to zero with the penetration
+        let (f, _, _) = e.ball(0, h * (1.0 + 1e-9), v);
+        assert!(f.abs() < 1e-9 * c * v + k * h * 2e-9, "{f}");
+        // beyond the ramp: the full Kelvin–Voigt law
+        let d = h * (1.0 + 2.0 * DAMPING_RAMP);
+        let (f, kt, ct) = e.ball(0, d, v);
+        assert!((f - (k * (d - h) + c * v)).abs() < 1e-12 * f.abs());
+        assert_eq!((kt, ct), (k, c));
+        // inside the ramp: the tangent is the law's derivative
+        let d = h * (1.0 + 0.5 * DAMPING_RAMP);
+        let (_, kt, ct) = e.ball(0, d, v);
+        let (dd, dv) = (1e-6 * h * DAMPING_RAMP, 1e-6 * v);
+        let kd = (e.ball(0, d + dd, v).0 - e.ball(0, d - dd, v).0) / (2.0 * dd);
+        let cd = (e.ball(0, d, v + dv).0 - e.ball(0, d, v - dv).0) / (2.0 * dv);
+        assert!((kt - kd).abs() < 1e-6 * kd.abs(), "{kt} vs {kd}");
+        assert!((ct - cd).abs() < 1e-6 * cd.abs(), "{ct} vs {cd}");
+        assert!(ct > 0.0 && ct < c);
+    }
 
     #[test]
     fn new_captures_errors() {

@@ -17,6 +17,7 @@
 //! law and tangent together by central differences.
 
 pub mod backlash;
+pub mod contact_damping;
 pub mod coupling;
 pub mod friction;
 pub mod guideway;

@@ -22,8 +22,12 @@
 //! state, work-conjugate to `δ_i`:
 //!
 //! ```text
-//! f_i = Q₀ − max(0, c_h·p_i^{3/2} − c·δ̇_i)      (c: contact damping [N·s/m], while in contact)
+//! f_i = Q₀ − max(0, c_h·p_i^{3/2} − c·φ(p_i)·δ̇_i)   (c: contact damping [N·s/m], while in contact)
 //! ```
+//!
+//! (`φ`: the contact damping's ramp over the first tenth of the rest approach `δ₀`,
+//! [`super::contact_damping`]: the force stays continuous when a lifted-off contact closes
+//! again; around the rest state, `p > 0.1·δ₀`, `φ = 1`.)
 //!
 //! The rest forces are internal (nut A ⇄ spacer ⇄ nut B, and around the ring of balls) and are
 //! not applied to the drive: at `d = 0` the drive is unloaded.
@@ -72,6 +76,7 @@
 //! `nut-preload` is on. The `thrust-torque` element keeps computing its thrust from the linear
 //! interface's ball stiffness (exact at the reference preload only).
 
+use super::contact_damping::{damping_ramp, DAMPING_RAMP};
 use super::parameter::{check, ParameterError};
 use super::{Context, Element, NutInterface, Tangent};
 use crate::coords::SparseRow;
@@ -220,7 +225,8 @@ impl PreloadedNut {
         if p <= 0.0 {
             0.0
         } else {
-            (self.hertz[i] * p.powf(1.5) - self.damping * v).max(0.0)
+            let phi = damping_ramp(p, DAMPING_RAMP * self.approach[i]).0;
+            (self.hertz[i] * p.powf(1.5) - self.damping * phi * v).max(0.0)
         }
     }
 
@@ -254,14 +260,16 @@ impl PreloadedNut {
         if p <= 0.0 {
             return (self.rest_load[i], 0.0, 0.0);
         }
-        let q = self.hertz[i] * p.powf(1.5) - self.damping * v;
+        let (phi, dphi) = damping_ramp(p, DAMPING_RAMP * self.approach[i]);
+        let c = self.damping * phi;
+        let q = self.hertz[i] * p.powf(1.5) - c * v;
         if q <= 0.0 {
             (self.rest_load[i], 0.0, 0.0)
         } else {
             (
                 self.rest_load[i] - q,
-                1.5 * self.hertz[i] * p.sqrt(),
-                self.damping,
+                1.5 * self.hertz[i] * p.sqrt() - self.damping * dphi * v,
+                c,
             )
         }
     }

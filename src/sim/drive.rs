@@ -803,7 +803,11 @@ impl FeedDrive {
         Ok(())
     }
 
-    /// Newton iterations on the end acceleration (nonlinear elements).
+    /// Newton iterations on the end acceleration (nonlinear elements): modified Newton with the
+    /// iteration matrix at rest first (cheap: one factorisation per basis), and where that does
+    /// not contract — a ball engaging in a backlash band or a nut flank lifting off, where the
+    /// matrix at rest lacks (or has) the stiffness that acts — full Newton on the elements'
+    /// current tangents with a backtracking line search ([`FeedDrive::newton_full`]).
     fn newton(&mut self, dt: f64, buf: &mut Buffers) -> Result<(), SimError> {
         let f1 = &buf.f1;
         let mut a1 = self.a.clone();
@@ -811,27 +815,32 @@ impl FeedDrive {
         let mut res_rel = f64::INFINITY;
         let (mut q1, mut v1) = self.integ.predict(&self.q, &self.v, &self.a, &a1);
         let mut best = f64::INFINITY;
+        let mut rising = 0;
         for it in 0..self.opts.max_iterations {
-            let fi = self.internal(&q1, &v1);
-            let ma = &self.sys.m * &a1;
-            let r = f1 - &ma - &fi;
-            // the scale has a floor: the force of a 1 nm deflection of the stiffest coordinate —
-            // at rest every force is zero, and an element's round-off (a preloaded nut's rest
-            // forces cancelling to 1e-11 N) must not count as a relative residual of 1
-            let scale = f1
-                .amax()
-                .max(ma.amax())
-                .max(fi.amax())
-                .max(self.force_floor);
-            res_rel = r.amax() / scale;
+            let (r, rel) = self.residual(f1, &q1, &v1, &a1);
+            res_rel = rel;
             // converged at round-off, or when the residual stops falling below 1e-6
             if res_rel < 1e-12 || (it >= 2 && res_rel < 1e-6 && res_rel >= 0.5 * best) {
                 converged = true;
                 break;
             }
+            // not contracting (two rises in a row, e.g. a two-cycle across a kink): full Newton
+            rising = if res_rel >= best { rising + 1 } else { 0 };
+            if rising >= 2 {
+                break;
+            }
             best = best.min(res_rel);
             a1 += self.integ.solve(&r);
             (q1, v1) = self.integ.predict(&self.q, &self.v, &self.a, &a1);
+        }
+        if !converged {
+            let (a_full, rel, ok) = self.newton_full(dt, f1, self.a.clone());
+            res_rel = rel;
+            if ok {
+                a1 = a_full;
+                (q1, v1) = self.integ.predict(&self.q, &self.v, &self.a, &a1);
+                converged = true;
+            }
         }
         if !converged {
             return Err(SimError::NoConvergence {
@@ -844,6 +853,87 @@ impl FeedDrive {
         buf.v1.copy_from(&v1);
         buf.a1.copy_from(&a1);
         Ok(())
+    }
+
+    /// The step's residual `f₊ − M q̈₊ − f_int(q₊, q̇₊)` and its size relative to the forces.
+    fn residual(
+        &self,
+        f1: &DVector<f64>,
+        q1: &DVector<f64>,
+        v1: &DVector<f64>,
+        a1: &DVector<f64>,
+    ) -> (DVector<f64>, f64) {
+        let fi = self.internal(q1, v1);
+        let ma = &self.sys.m * a1;
+        let r = f1 - &ma - &fi;
+        // the scale has a floor: the force of a 1 nm deflection of the stiffest coordinate —
+        // at rest every force is zero, and an element's round-off (a preloaded nut's rest
+        // forces cancelling to 1e-11 N) must not count as a relative residual of 1
+        let scale = f1
+            .amax()
+            .max(ma.amax())
+            .max(fi.amax())
+            .max(self.force_floor);
+        let rel = r.amax() / scale;
+        (r, rel)
+    }
+
+    /// Full Newton from `a1` on `J = M + h/2 C_t + h²/4 K_t` with the current tangents of the
+    /// nonlinear elements (their generalised Jacobian at a kink: the one-sided value), each
+    /// step shortened by halving until the residual's 2-norm falls (Armijo, 1e-4): the element
+    /// laws are piecewise smooth (a ball engages, a flank lifts off), and the plain Newton step
+    /// can cycle between two pieces where the solution sits near a kink; the line search stops
+    /// the cycle. Returns the end acceleration, its relative residual and whether it converged.
+    fn newton_full(
+        &self,
+        dt: f64,
+        f1: &DVector<f64>,
+        mut a1: DVector<f64>,
+    ) -> (DVector<f64>, f64, bool) {
+        let predict = |a1: &DVector<f64>| self.integ.predict(&self.q, &self.v, &self.a, a1);
+        let (mut q1, mut v1) = predict(&a1);
+        let (mut r, mut rel) = self.residual(f1, &q1, &v1, &a1);
+        let mut best = f64::INFINITY;
+        for it in 0..4 * self.opts.max_iterations {
+            if rel < 1e-12 || (it >= 2 && rel < 1e-6 && rel >= 0.5 * best) {
+                return (a1, rel, true);
+            }
+            best = best.min(rel);
+            // J = M + h/2 C_t + h²/4 K_t
+            let mut kt = self.k_lin.clone();
+            let mut ct = self.c_lin.clone();
+            for &i in &self.nonlinear {
+                let b = &self.sys.element_b[i];
+                let d = b * &q1;
+                let dv = b * &v1;
+                let t = self.element(i).tangent(d.as_slice(), dv.as_slice());
+                kt += b.transpose() * &t.k * b;
+                ct += b.transpose() * &t.c * b;
+            }
+            let j = &self.sys.m + ct * (0.5 * dt) + kt * (0.25 * dt * dt);
+            let Some(step) = j.lu().solve(&r) else {
+                break;
+            };
+            let norm0 = r.norm();
+            let mut alpha = 1.0;
+            let mut accepted = false;
+            for _ in 0..30 {
+                let trial = &a1 + &step * alpha;
+                let (qt, vt) = predict(&trial);
+                let (rt, relt) = self.residual(f1, &qt, &vt, &trial);
+                if rt.norm() <= (1.0 - 1e-4 * alpha) * norm0 || relt < 1e-12 {
+                    (a1, q1, v1, r, rel) = (trial, qt, vt, rt, relt);
+                    accepted = true;
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            if !accepted {
+                break;
+            }
+        }
+        // a residual that stalled below the tolerance the modified iteration accepts
+        (a1, rel, rel < 1e-6)
     }
 
     /// Accept the step in `self.buf`: state, physical coordinates, energy check, travel, basis.
