@@ -4,7 +4,7 @@
 //! q = [ θ_m | screw node 0: u_x u_y u_z θ_x θ_y θ_z | node 1 … | node n−1 | table: x y z r_x r_y r_z ]
 //! ```
 //!
-//! * `θ_m` [rad]: motor-rotor rotation about the screw axis.
+//! * `θ_m` \[rad\]: motor-rotor rotation about the screw axis.
 //! * screw nodes: the Timoshenko mesh's nodal DOFs [m, rad] (see [`crate::screw`]).
 //! * table [m, rad]: small translation and rotation of the table frame, whose origin is the nut
 //!   centre on the screw axis, relative to its nominal pose at table position `x_t`.
@@ -62,7 +62,7 @@ impl DriveCoords {
     }
 }
 
-/// A sparse row: Σ coeff·q[index].
+/// A sparse row: Σ coeff·q\[index\].
 pub type SparseRow = Vec<(usize, f64)>;
 
 /// Rows mapping the table's 6 coordinates to the displacement of a table point at `r` (table

@@ -28,11 +28,11 @@ pub fn default_channels() -> Vec<ChannelPair> {
 /// One measured mode.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MeasuredMode {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
     /// Mode number as given (1-based, per position).
     pub mode: usize,
-    /// Natural frequency [Hz].
+    /// Natural frequency \[Hz\].
     pub freq_hz: f64,
     /// Damping ratio, if measured.
     pub damping_ratio: Option<f64>,
@@ -54,7 +54,7 @@ pub struct MeasuredModes {
     pub modes: Vec<MeasuredMode>,
     /// Channel pairs measured (empty: unknown, e.g. a modal table).
     pub channels: Vec<ChannelPair>,
-    /// Band of the data [Hz].
+    /// Band of the data \[Hz\].
     pub band_hz: (f64, f64),
     /// The measured FRFs the modes were identified from (empty for a modal table), for the
     /// FRF-level comparison per frequency band.
@@ -128,7 +128,7 @@ pub fn same_level(a: f64, b: f64) -> bool {
 /// One mode of a model at one position, as the diagnosis sees it.
 #[derive(Debug, Clone, Serialize)]
 pub struct ModelMode {
-    /// Natural frequency [Hz].
+    /// Natural frequency \[Hz\].
     pub freq_hz: f64,
     /// Damping ratio.
     pub damping_ratio: f64,

@@ -29,7 +29,7 @@ use std::collections::BTreeMap;
 /// One mode measured at a lower level and at the highest level.
 #[derive(Debug, Clone, Serialize)]
 pub struct LevelShift {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
     /// The lower level.
     pub level: f64,
@@ -39,9 +39,9 @@ pub struct LevelShift {
     pub mode: usize,
     /// Mode number at the highest level.
     pub reference_mode: usize,
-    /// Frequency at the lower level [Hz].
+    /// Frequency at the lower level \[Hz\].
     pub freq_hz: f64,
-    /// Frequency at the highest level [Hz].
+    /// Frequency at the highest level \[Hz\].
     pub reference_freq_hz: f64,
     /// `f_high / f_low − 1`: positive when the frequency rises with the level.
     pub rel_shift: f64,

@@ -174,15 +174,15 @@ pub struct CandidateScore {
 /// Per measured mode: the disagreement before and after.
 #[derive(Debug, Clone, Serialize)]
 pub struct Finding {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
     /// Measured mode number.
     pub mode: usize,
-    /// Measured frequency [Hz].
+    /// Measured frequency \[Hz\].
     pub measured_hz: f64,
-    /// Paired baseline frequency [Hz] (None: no partner).
+    /// Paired baseline frequency \[Hz\] (None: no partner).
     pub model_hz: Option<f64>,
-    /// Paired updated-model frequency [Hz].
+    /// Paired updated-model frequency \[Hz\].
     pub updated_hz: Option<f64>,
     /// Relative error before, `f_model/f_meas − 1`.
     pub rel_error_before: Option<f64>,
@@ -201,33 +201,33 @@ pub struct Finding {
 }
 
 /// FRF-level disagreement of one channel pair at one position in one octave band:
-/// `rms(20·log10(|H_model| / |H_measured|))` over the band's lines [dB].
+/// `rms(20·log10(|H_model| / |H_measured|))` over the band's lines \[dB\].
 #[derive(Debug, Clone, Serialize)]
 pub struct BandError {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
     /// `input→output`.
     pub channel: String,
-    /// Band [Hz].
+    /// Band \[Hz\].
     pub band_hz: (f64, f64),
     /// Lines in the band.
     pub lines: usize,
-    /// Baseline [dB].
+    /// Baseline \[dB\].
     pub rms_db_before: f64,
-    /// Updated model [dB].
+    /// Updated model \[dB\].
     pub rms_db_after: f64,
 }
 
 /// Measured, baseline and updated FRF of one channel pair at one position (for plots).
 #[derive(Debug, Clone)]
 pub struct FrfCurves {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
     /// Input channel.
     pub input: String,
     /// Output channel.
     pub output: String,
-    /// Lines [Hz].
+    /// Lines \[Hz\].
     pub freq_hz: Vec<f64>,
     /// Measured.
     pub measured: Vec<num_complex::Complex64>,

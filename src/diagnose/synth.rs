@@ -18,11 +18,11 @@ pub struct SynthSpec {
     /// Hidden changes: a candidate id (`payload-mass`, `parameter:nut.ball_stiffness`, …) and
     /// its value (the candidate's parameter: a mass, preload, coefficient or factor).
     pub hidden: Vec<(String, f64)>,
-    /// Table positions [m].
+    /// Table positions \[m\].
     pub positions: Vec<f64>,
     /// Channel pairs "measured" (default: [`default_channels`]).
     pub channels: Vec<ChannelPair>,
-    /// Band [Hz].
+    /// Band \[Hz\].
     pub band_hz: (f64, f64),
     /// Relative scatter of every parameter (uniform in ±`perturb`, default 0.03).
     pub perturb: f64,

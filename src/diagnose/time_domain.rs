@@ -28,7 +28,7 @@ use std::collections::BTreeMap;
 /// Settings of the time-domain check.
 #[derive(Debug, Clone, Serialize)]
 pub struct CheckOptions {
-    /// Time step [s] (default 1e-4: the trapezoidal rule's frequency warp, (ωh)²/12, is
+    /// Time step \[s\] (default 1e-4: the trapezoidal rule's frequency warp, (ωh)²/12, is
     /// 0.3 % at 300 Hz and the same at both levels, so it cancels in the shift).
     pub dt: f64,
     /// Samples per period (default 2048: Δf = 4.9 Hz at the default step).
@@ -61,9 +61,9 @@ impl Default for CheckOptions {
 pub struct Trial {
     /// Parameter value.
     pub value: f64,
-    /// Identified frequency at the lowest level [Hz] (None: no mode found near the measured one).
+    /// Identified frequency at the lowest level \[Hz\] (None: no mode found near the measured one).
     pub freq_low_hz: Option<f64>,
-    /// … at the highest level [Hz].
+    /// … at the highest level \[Hz\].
     pub freq_high_hz: Option<f64>,
     /// Predicted `f_high / f_low − 1`.
     pub rel_shift: Option<f64>,
@@ -79,7 +79,7 @@ pub struct TimeDomainCheck {
     pub effect: String,
     /// What was scanned.
     pub parameter: String,
-    /// Position [m], mode and channel pair checked (the strongest measured shift).
+    /// Position \[m\], mode and channel pair checked (the strongest measured shift).
     pub position_m: f64,
     /// Channel pair `in→out`.
     pub channel: String,

@@ -10,7 +10,7 @@ use crate::screw::ScrewError;
 /// Torsional coupling.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Coupling {
-    /// Axial position of the screw end it grips [m].
+    /// Axial position of the screw end it grips \[m\].
     pub position: f64,
     /// Spring law on the twist `θ_m − θ_x`.
     pub law: DiagonalSprings,

@@ -18,7 +18,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 /// Guideway carriages plus the axial drag of the guide.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Guideway {
-    /// Carriage positions in the table frame [m].
+    /// Carriage positions in the table frame \[m\].
     pub carriages: Vec<Vector3<f64>>,
     /// Lateral stiffness per carriage [N/m].
     pub k_lateral: f64,

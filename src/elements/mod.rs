@@ -52,7 +52,7 @@ pub struct Context<'a> {
     pub coords: DriveCoords,
     /// The screw mesh.
     pub mesh: &'a ScrewMesh,
-    /// Table position x_t [m] (nut centre from the thrust bearing).
+    /// Table position x_t \[m\] (nut centre from the thrust bearing).
     pub x_t: f64,
 }
 
@@ -123,7 +123,7 @@ pub trait Element: std::fmt::Debug + Send + Sync {
     fn moves_with_table(&self) -> bool {
         false
     }
-    /// Potential energy stored at `d` [J] (for energy bookkeeping; `None` if the force has no
+    /// Potential energy stored at `d` \[J\] (for energy bookkeeping; `None` if the force has no
     /// potential, e.g. a follower torque).
     fn potential(&self, d: &[f64]) -> Option<f64>;
 

@@ -34,9 +34,9 @@ use nalgebra::{DMatrix, DVector, Vector3};
 /// One contact point of the interface, in the nut frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
-    /// Screw angle φ [rad].
+    /// Screw angle φ \[rad\].
     pub phi: f64,
-    /// Axial offset from the nut centre [m].
+    /// Axial offset from the nut centre \[m\].
     pub axial: f64,
     /// Loaded flank (±1).
     pub flank: f64,
@@ -51,9 +51,9 @@ pub struct NutInterface {
     pub k_ball: f64,
     /// Damping per contact along its normal [N·s/m].
     pub c_ball: f64,
-    /// Contact angle β from the radial direction [rad].
+    /// Contact angle β from the radial direction \[rad\].
     pub contact_angle: f64,
-    /// Ball-circle radius R [m].
+    /// Ball-circle radius R \[m\].
     pub radius: f64,
     /// `p = lead/2π` [m/rad].
     pub lead_per_rad: f64,
@@ -111,7 +111,7 @@ impl NutInterface {
         bn * (c.flank * b.sin()) + e_r * b.cos()
     }
 
-    /// Position of contact `c` relative to the nut centre [m].
+    /// Position of contact `c` relative to the nut centre \[m\].
     #[must_use]
     pub fn point(&self, c: &Contact) -> Vector3<f64> {
         let (s, co) = c.phi.sin_cos();

@@ -16,7 +16,7 @@ use crate::screw::ScrewError;
 /// Thrust bearing: axial, radial and tilting stiffness at the motor end.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ThrustBearing {
-    /// Axial position on the screw [m].
+    /// Axial position on the screw \[m\].
     pub position: f64,
     /// Spring law on `[u_x, u_y, u_z, θ_y, θ_z]`.
     pub law: DiagonalSprings,
@@ -76,7 +76,7 @@ impl Element for ThrustBearing {
 /// Radial (floating) bearing: lateral stiffness only.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RadialBearing {
-    /// Axial position on the screw [m].
+    /// Axial position on the screw \[m\].
     pub position: f64,
     /// Spring law on `[u_y, u_z]`.
     pub law: DiagonalSprings,

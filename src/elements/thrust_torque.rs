@@ -3,7 +3,7 @@
 //!
 //! A frictionless ball-by-ball interface ([`super::NutInterface`]) already carries the
 //! kinematic part `p·F` (tangential components of the contact forces, `T_n = F·R·tan α`). This
-//! element adds the part a frictionless contact model lacks, `T = c·F` with `c` [m] a fitted or
+//! element adds the part a frictionless contact model lacks, `T = c·F` with `c` \[m\] a fitted or
 //! measured coefficient (e.g. rolling friction, `F·R·(tan(α+ρ) − tan α)`): the torque acts on
 //! the screw section at the nut centre about +x and its reaction on the table about −x. It has no
 //! potential: its tangent is not symmetric, which is why paper 001 could not use a symmetric
@@ -24,7 +24,7 @@ use nalgebra::DMatrix;
 pub struct ThrustTorque {
     /// The interface whose thrust drives the torque.
     pub nut: NutInterface,
-    /// Torque per unit thrust `c` [m].
+    /// Torque per unit thrust `c` \[m\].
     pub coefficient: f64,
 }
 

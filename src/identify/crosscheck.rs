@@ -27,9 +27,9 @@ use serde::Serialize;
 /// The real-part-extrema estimate of paper 000, Eqs. 4–5.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RealPartExtrema {
-    /// Frequency of the extremum below resonance, `ω_il/2π` [Hz].
+    /// Frequency of the extremum below resonance, `ω_il/2π` \[Hz\].
     pub lower_hz: f64,
-    /// Frequency of the extremum above resonance, `ω_ir/2π` [Hz].
+    /// Frequency of the extremum above resonance, `ω_ir/2π` \[Hz\].
     pub upper_hz: f64,
     /// Damping ratio by Eq. 5.
     pub damping_ratio: f64,
@@ -42,7 +42,7 @@ pub struct RealPartExtrema {
 pub struct DampingCheck {
     /// The channel used (`input→output`), the one where the mode is most visible.
     pub channel: String,
-    /// Half-power (−3 dB) damping ratio and its peak frequency [Hz], if the peak and both
+    /// Half-power (−3 dB) damping ratio and its peak frequency \[Hz\], if the peak and both
     /// crossings lie in the mode's window.
     pub half_power: Option<(f64, f64)>,
     /// Paper 000 Eqs. 4–5, if both extrema lie inside the mode's window.

@@ -20,17 +20,17 @@ pub enum IdentifyError {
     /// No FRF line lies in the band (or a channel has no lines at all).
     #[error("identify: position {position_m} m: no frequency line in {from_hz}..{to_hz} Hz in any channel; expected lines inside the band")]
     EmptyBand {
-        /// Table position [m].
+        /// Table position \[m\].
         position_m: f64,
-        /// Band start [Hz].
+        /// Band start \[Hz\].
         from_hz: f64,
-        /// Band end [Hz].
+        /// Band end \[Hz\].
         to_hz: f64,
     },
     /// A frequency or FRF value is NaN or infinite.
     #[error("identify: position {position_m} m, channel {channel}, line {index}: {field} = {value} is not finite; expected finite numbers")]
     NonFinite {
-        /// Table position [m].
+        /// Table position \[m\].
         position_m: f64,
         /// `input→output`.
         channel: String,
@@ -44,13 +44,13 @@ pub enum IdentifyError {
     /// Frequencies are negative, repeated or not ascending.
     #[error("identify: position {position_m} m, channel {channel}: frequency {freq_hz} Hz at line {index} {problem}; expected positive, strictly increasing lines")]
     BadLines {
-        /// Table position [m].
+        /// Table position \[m\].
         position_m: f64,
         /// `input→output`.
         channel: String,
         /// Index of the line.
         index: usize,
-        /// Its frequency [Hz].
+        /// Its frequency \[Hz\].
         freq_hz: f64,
         /// What is wrong, e.g. "repeats the previous line".
         problem: String,
@@ -58,7 +58,7 @@ pub enum IdentifyError {
     /// Too few lines in the band for the model order asked for.
     #[error("identify: position {position_m} m: {lines} lines in the band for model order {order}; expected at least {needed} (lower --max-order or widen the band)")]
     TooFewLines {
-        /// Table position [m].
+        /// Table position \[m\].
         position_m: f64,
         /// Lines in the band (summed over channels).
         lines: usize,
@@ -70,7 +70,7 @@ pub enum IdentifyError {
     /// A linear solve failed (the data carry no information at this order, e.g. all zero).
     #[error("identify: position {position_m} m: {what} is singular; expected FRFs that are not all zero")]
     Singular {
-        /// Table position [m].
+        /// Table position \[m\].
         position_m: f64,
         /// Which system, e.g. "the LSCF normal equations at order 12".
         what: String,

@@ -12,7 +12,7 @@ pub struct FrfChannel {
     pub input: String,
     /// Output channel name, e.g. `motor.angle`.
     pub output: String,
-    /// Frequency lines [Hz], positive and strictly increasing.
+    /// Frequency lines \[Hz\], positive and strictly increasing.
     pub freq_hz: Vec<f64>,
     /// FRF values (SI), one per line.
     pub h: Vec<Complex64>,
@@ -37,7 +37,7 @@ impl FrfChannel {
 /// The FRFs measured at one table position (they share the drive's poles).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PositionFrfs {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
     /// One entry per channel pair, in the order of first appearance in the data.
     pub channels: Vec<FrfChannel>,

@@ -18,7 +18,7 @@ pub struct ChannelParticipation {
     pub channel: String,
     /// Magnitude of the residue `|A|` (SI: FRF unit × rad/s).
     pub residue_abs: f64,
-    /// Phase of the residue [rad].
+    /// Phase of the residue \[rad\].
     pub residue_phase: f64,
     /// The mode's peak contribution `|A|/σ` over the channel's largest `|H|` near the mode
     /// (within ±3 half-power bandwidths, not past the midpoint to a neighbouring mode):
@@ -31,11 +31,11 @@ pub struct ChannelParticipation {
 /// One identified mode.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct IdentifiedMode {
-    /// Natural frequency `|s|/2π` [Hz] (refined, if refinement is on).
+    /// Natural frequency `|s|/2π` \[Hz\] (refined, if refinement is on).
     pub freq_hz: f64,
     /// Damping ratio `−Re s/|s|` (refined, if refinement is on).
     pub damping_ratio: f64,
-    /// Natural frequency from the stabilisation diagram (median of its cluster) [Hz].
+    /// Natural frequency from the stabilisation diagram (median of its cluster) \[Hz\].
     pub lscf_freq_hz: f64,
     /// Damping ratio from the stabilisation diagram (median of its cluster).
     pub lscf_damping_ratio: f64,
@@ -64,9 +64,9 @@ pub struct ChannelFit {
 /// The identification result of one table position.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PositionModal {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
-    /// Band used [Hz]: the lowest and highest line inside the requested band.
+    /// Band used \[Hz\]: the lowest and highest line inside the requested band.
     pub band_hz: (f64, f64),
     /// Identified modes, ascending frequency.
     pub modes: Vec<IdentifiedMode>,

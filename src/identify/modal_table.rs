@@ -9,11 +9,11 @@ use std::path::Path;
 /// One row of a modal table.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ModalTableRow {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
     /// Mode number (1-based, as numbered by the source).
     pub mode: u32,
-    /// Natural frequency [Hz].
+    /// Natural frequency \[Hz\].
     pub freq_hz: f64,
     /// Damping ratio [-], if the source gives one.
     pub damping_ratio: Option<f64>,

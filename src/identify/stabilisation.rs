@@ -36,7 +36,7 @@ pub enum PoleStatus {
 pub struct DiagramPole {
     /// Model order.
     pub order: usize,
-    /// Natural frequency [Hz].
+    /// Natural frequency \[Hz\].
     pub freq_hz: f64,
     /// Damping ratio [-].
     pub damping_ratio: f64,
@@ -47,9 +47,9 @@ pub struct DiagramPole {
 /// The stabilisation diagram of one band.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StabilisationDiagram {
-    /// Band start [Hz].
+    /// Band start \[Hz\].
     pub from_hz: f64,
-    /// Band end [Hz].
+    /// Band end \[Hz\].
     pub to_hz: f64,
     /// Orders computed, ascending.
     pub orders: Vec<usize>,

@@ -57,7 +57,7 @@ pub enum LinearError {
     /// The eigen-analysis failed.
     #[error("modal analysis at x_t = {x_t} m: {message}")]
     Eigen {
-        /// Table position [m].
+        /// Table position \[m\].
         x_t: f64,
         /// What failed.
         message: String,
@@ -233,7 +233,7 @@ impl LinearDrive {
         DriveCoords::new(self.mesh.n_nodes())
     }
 
-    /// Assemble the reduced system at table position `x_t` [m].
+    /// Assemble the reduced system at table position `x_t` \[m\].
     pub fn at(&self, x_t: f64) -> Result<LinearSystem, LinearError> {
         self.model.check_position(x_t)?;
         let coords = self.coords();
@@ -407,7 +407,7 @@ pub fn rigid_mass_matrix(mp: &crate::model::MassProperties) -> DMatrix<f64> {
 /// The coupled drive linearised at one table position.
 #[derive(Debug, Clone)]
 pub struct LinearSystem {
-    /// Table position [m].
+    /// Table position \[m\].
     pub x_t: f64,
     /// Reduced mass matrix.
     pub m: DMatrix<f64>,

@@ -30,11 +30,11 @@ pub struct ChannelError {
 /// What a channel measures or applies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Quantity {
-    /// Force [N] (input).
+    /// Force \[N\] (input).
     Force,
     /// Torque [N·m] (input).
     Torque,
-    /// Displacement [m] or rotation [rad], derivative order 0/1/2.
+    /// Displacement \[m\] or rotation \[rad\], derivative order 0/1/2.
     Motion {
         /// Rotational?
         angular: bool,
@@ -54,7 +54,7 @@ pub struct Channel {
     pub quantity: Quantity,
     /// Axis 0/1/2 = x/y/z.
     pub axis: usize,
-    /// Axial position on the screw [m] (screw channels).
+    /// Axial position on the screw \[m\] (screw channels).
     pub at: Option<f64>,
 }
 

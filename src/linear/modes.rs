@@ -83,11 +83,11 @@ pub(crate) fn mass_groups(mesh: &ScrewMesh, m_s: &DMatrix<f64>) -> MassGroups {
 /// One damped mode.
 #[derive(Debug, Clone, Serialize)]
 pub struct Mode {
-    /// Natural frequency `|s|/2π` [Hz].
+    /// Natural frequency `|s|/2π` \[Hz\].
     pub freq_hz: f64,
     /// Damping ratio `−Re s / |s|` [-].
     pub damping_ratio: f64,
-    /// Damped frequency `Im s / 2π` [Hz].
+    /// Damped frequency `Im s / 2π` \[Hz\].
     pub damped_freq_hz: f64,
     /// Dominant direction (one of [`DIRECTIONS`] or `axial-torsional`).
     pub dominant: String,
@@ -121,12 +121,12 @@ impl Mode {
 /// for FRFs.
 #[derive(Debug, Clone)]
 pub struct ModalAnalysis {
-    /// Table position [m].
+    /// Table position \[m\].
     pub x_t: f64,
     /// Damped modes with `0.5 Hz ≤ |s|/2π ≤ max_hz`, ascending frequency, one per conjugate
     /// pair (overdamped, real eigenvalues are not listed).
     pub modes: Vec<Mode>,
-    /// Undamped natural frequencies of all reduced coordinates [Hz] (rigid modes ≈ 0).
+    /// Undamped natural frequencies of all reduced coordinates \[Hz\] (rigid modes ≈ 0).
     pub undamped_hz: Vec<f64>,
     /// Real mass-normalised modes (columns), reduced coordinates.
     pub(crate) phi: DMatrix<f64>,
@@ -157,7 +157,7 @@ fn to_faer(a: &DMatrix<f64>) -> Mat<f64> {
 }
 
 impl LinearSystem {
-    /// Undamped natural frequencies [Hz] of `(K_c, M)` (`K_c` the conservative stiffness),
+    /// Undamped natural frequencies \[Hz\] of `(K_c, M)` (`K_c` the conservative stiffness),
     /// ascending, rigid-body modes included (≈ 0). Cheaper than [`LinearSystem::modes`].
     pub fn undamped_hz(&self) -> Result<Vec<f64>, LinearError> {
         let shift = (2.0 * std::f64::consts::PI).powi(2);

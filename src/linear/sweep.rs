@@ -4,7 +4,7 @@ use super::{Channel, LinearDrive, LinearError};
 use crate::report::{frf_rows, FrfRow, ModesReport, PositionModes};
 
 impl LinearDrive {
-    /// Modes up to `max_hz` at each of `positions` [m].
+    /// Modes up to `max_hz` at each of `positions` \[m\].
     pub fn modes_report(&self, positions: &[f64], max_hz: f64) -> Result<ModesReport, LinearError> {
         let mut out = Vec::with_capacity(positions.len());
         let mut coordinates = 0;
@@ -20,7 +20,7 @@ impl LinearDrive {
         })
     }
 
-    /// FRF `output/input` at each of `positions` [m] on the frequency lines `freqs_hz`.
+    /// FRF `output/input` at each of `positions` \[m\] on the frequency lines `freqs_hz`.
     pub fn frf_table(
         &self,
         input: &Channel,

@@ -20,13 +20,13 @@ pub(crate) use validate::Range;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-/// Mass properties of a rigid body: mass [kg], centre of mass in the body frame [m], inertia
+/// Mass properties of a rigid body: mass \[kg\], centre of mass in the body frame \[m\], inertia
 /// about the centre of mass in the body frame [kg·m²].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MassProperties {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the body frame [m].
+    /// Centre of mass in the body frame \[m\].
     pub com: Vector3<f64>,
     /// Inertia tensor about the centre of mass, body axes [kg·m²].
     pub inertia: Matrix3<f64>,
@@ -67,15 +67,15 @@ impl MassProperties {
 /// Screw geometry, material, mesh and reduction settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ScrewSpec {
-    /// Length between the thrust bearing (x = 0) and the radial bearing [m].
+    /// Length between the thrust bearing (x = 0) and the radial bearing \[m\].
     pub length: f64,
-    /// Nominal (ball-circle) diameter [m].
+    /// Nominal (ball-circle) diameter \[m\].
     pub nominal_diameter: f64,
-    /// Root diameter, used for the stiffness of the section [m].
+    /// Root diameter, used for the stiffness of the section \[m\].
     pub root_diameter: f64,
     /// Lead: nut travel per screw revolution [m/rev].
     pub lead: f64,
-    /// Young's modulus [Pa].
+    /// Young's modulus \[Pa\].
     pub young_modulus: f64,
     /// Poisson's ratio [-].
     pub poisson_ratio: f64,
@@ -85,7 +85,7 @@ pub struct ScrewSpec {
     pub elements: usize,
     /// Number of fixed-interface modes kept in the reduced screw.
     pub modes: usize,
-    /// Stiffness-proportional (Rayleigh β) structural damping of the screw [s].
+    /// Stiffness-proportional (Rayleigh β) structural damping of the screw \[s\].
     pub structural_damping_s: f64,
 }
 
@@ -120,7 +120,7 @@ pub struct TableSpec {
     /// Mass properties of the merged body in the table frame, whose origin is the nut centre on
     /// the screw axis.
     pub mass: MassProperties,
-    /// Travel of the nut centre [m]: `(min, max)` measured from the thrust bearing.
+    /// Travel of the nut centre \[m\]: `(min, max)` measured from the thrust bearing.
     pub travel: (f64, f64),
 }
 
@@ -134,7 +134,7 @@ pub struct PayloadSpec {
 /// Thrust bearing at x = 0: axial, radial and tilting stiffness (paper 000, Table 1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ThrustBearingSpec {
-    /// Axial position [m] (0 by convention).
+    /// Axial position \[m\] (0 by convention).
     pub position: f64,
     /// Axial stiffness [N/m].
     pub axial_stiffness: f64,
@@ -153,7 +153,7 @@ pub struct ThrustBearingSpec {
 /// Radial (floating) bearing at the far end: radial stiffness only.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RadialBearingSpec {
-    /// Axial position [m] (the screw length by convention).
+    /// Axial position \[m\] (the screw length by convention).
     pub position: f64,
     /// Radial stiffness, each lateral direction [N/m].
     pub radial_stiffness: f64,
@@ -176,13 +176,13 @@ pub struct CouplingSpec {
 pub struct BallSetSpec {
     /// Number of contact points.
     pub count: usize,
-    /// Angular position of the first point [rad].
+    /// Angular position of the first point \[rad\].
     pub phi_start: f64,
-    /// Angular position of the last point [rad].
+    /// Angular position of the last point \[rad\].
     pub phi_end: f64,
     /// Loaded flank: +1 or −1 (the two nuts of a preloaded double nut load opposite flanks).
     pub flank: i8,
-    /// Extra axial offset of the set from the nut centre [m] (e.g. second nut of a double nut).
+    /// Extra axial offset of the set from the nut centre \[m\] (e.g. second nut of a double nut).
     pub axial_offset: f64,
 }
 
@@ -196,15 +196,15 @@ pub struct NutSpec {
     /// Damping of one contact point along its contact normal [N·s/m].
     pub ball_damping: f64,
     /// Contact angle β between the contact normal and the radial direction, in the plane normal
-    /// to the helix [rad].
+    /// to the helix \[rad\].
     pub contact_angle: f64,
-    /// Helix (lead) angle α at the ball circle, tan α = lead / (2π·R) [rad].
+    /// Helix (lead) angle α at the ball circle, tan α = lead / (2π·R) \[rad\].
     pub helix_angle: f64,
-    /// Ball-circle (nominal) radius R [m].
+    /// Ball-circle (nominal) radius R \[m\].
     pub ball_circle_radius: f64,
-    /// Ball radius [m] (geometry; Hertz contact).
+    /// Ball radius \[m\] (geometry; Hertz contact).
     pub ball_radius: f64,
-    /// Nut length [m] (geometry).
+    /// Nut length \[m\] (geometry).
     pub length: f64,
     /// The contact points.
     pub ball_sets: Vec<BallSetSpec>,
@@ -238,7 +238,7 @@ pub struct ThrustTorqueSpec {
 pub struct CarriageSpec {
     /// URDF link of the carriage.
     pub link: String,
-    /// Position of the carriage's contact centre in the table frame [m].
+    /// Position of the carriage's contact centre in the table frame \[m\].
     pub position: Vector3<f64>,
 }
 

@@ -10,7 +10,7 @@ use std::path::Path;
 pub struct BodeSeries {
     /// Legend text.
     pub label: String,
-    /// Frequencies [Hz], ascending, > 0.
+    /// Frequencies \[Hz\], ascending, > 0.
     pub freq_hz: Vec<f64>,
     /// Complex FRF values.
     pub h: Vec<Complex64>,

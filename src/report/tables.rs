@@ -11,13 +11,13 @@ use std::path::Path;
 /// One FRF line: `position_m,input,output,freq_hz,re,im`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrfRow {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
     /// Input channel.
     pub input: String,
     /// Output channel.
     pub output: String,
-    /// Frequency [Hz].
+    /// Frequency \[Hz\].
     pub freq_hz: f64,
     /// Real part of output/input (SI).
     pub re: f64,
@@ -94,7 +94,7 @@ pub fn frf_rows(
 /// One mode in the JSON of `feeddrive modes --json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ModeEntry {
-    /// Natural frequency [Hz].
+    /// Natural frequency \[Hz\].
     pub freq_hz: f64,
     /// Damping ratio [-].
     pub damping_ratio: f64,
@@ -109,7 +109,7 @@ pub struct ModeEntry {
 /// Modes at one position.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PositionModes {
-    /// Table position [m].
+    /// Table position \[m\].
     pub position_m: f64,
     /// Modes, ascending.
     pub modes: Vec<ModeEntry>,

@@ -175,7 +175,7 @@ impl ScrewReduction {
         &self.boundary
     }
 
-    /// Frequencies of the retained fixed-interface modes [Hz].
+    /// Frequencies of the retained fixed-interface modes \[Hz\].
     #[must_use]
     pub fn fixed_interface_hz(&self) -> &[f64] {
         &self.fixed_interface_hz

@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 pub struct SimOptions {
     /// Screw basis (default: reduced).
     pub basis: ScrewBasisKind,
-    /// Table travel after which the reduced basis is rebuilt at the new nut position [m]
+    /// Table travel after which the reduced basis is rebuilt at the new nut position \[m\]
     /// (default: 1 mm).
     pub rebase_distance: f64,
     /// Largest allowed energy-balance error, relative to the energy put in (default: 1e-6).
@@ -27,7 +27,7 @@ pub struct SimOptions {
     /// Newton iterations per step for nonlinear elements (default: 20).
     pub max_iterations: usize,
     /// How far the nut centre may go beyond the ends of the travel (vibration at an end)
-    /// before the run ends with an error [m] (default: 0.1 mm).
+    /// before the run ends with an error \[m\] (default: 0.1 mm).
     pub travel_margin: f64,
     /// Gravity in the caller's world [m/s²] (default: 9.81 along −z). The drive's deflections
     /// are taken from the static equilibrium under the weight of its modelled masses (payload
@@ -90,11 +90,11 @@ pub enum SimError {
     EnergyImbalance {
         /// Time.
         t: f64,
-        /// Balance error [J].
+        /// Balance error \[J\].
         error: f64,
         /// Relative tolerance.
         tolerance: f64,
-        /// Energy put in [J].
+        /// Energy put in \[J\].
         input: f64,
     },
     /// Newton iterations did not converge.
@@ -127,24 +127,24 @@ pub enum SimError {
     AddedMass {
         /// Time.
         t: f64,
-        /// Mass of the dynamic bodies touching the table [kg].
+        /// Mass of the dynamic bodies touching the table \[kg\].
         mass: f64,
-        /// Mass compensated (the model's payload) [kg].
+        /// Mass compensated (the model's payload) \[kg\].
         compensated: f64,
-        /// |mass − compensated| [kg].
+        /// |mass − compensated| \[kg\].
         uncompensated: f64,
         /// The limit (fraction of the table mass).
         limit: f64,
-        /// The model's table mass [kg].
+        /// The model's table mass \[kg\].
         table_mass: f64,
     },
     /// The pipeline step differs from the drive's step (dynamic coupling: the drive sets the
     /// velocities that carry its bodies over exactly its own step).
     #[error("Rapier step {rapier_dt} s differs from the drive's step {drive_dt} s: with the dynamic coupling both must be the same")]
     StepMismatch {
-        /// The drive's last step [s].
+        /// The drive's last step \[s\].
         drive_dt: f64,
-        /// The step given for the pipeline [s].
+        /// The step given for the pipeline \[s\].
         rapier_dt: f64,
     },
     /// The drive cannot be coupled to Rapier this way.
@@ -152,7 +152,7 @@ pub enum SimError {
     Coupling(String),
 }
 
-/// Energy bookkeeping [J] (paper 002: energy input, dissipated, kinetic, potential).
+/// Energy bookkeeping \[J\] (paper 002: energy input, dissipated, kinetic, potential).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct EnergyReport {
     /// Kinetic energy now.
@@ -344,7 +344,7 @@ impl std::fmt::Debug for FeedDrive {
 }
 
 impl FeedDrive {
-    /// The drive at rest with the table at `x_t0` [m].
+    /// The drive at rest with the table at `x_t0` \[m\].
     pub fn new(model: &DriveModel, x_t0: f64, opts: &SimOptions) -> Result<Self, SimError> {
         let linear = LinearDrive::new(model, &LinearOptions { basis: opts.basis })?;
         let sys = linear.at(x_t0)?;
@@ -533,7 +533,7 @@ impl FeedDrive {
         Ok((phys, row))
     }
 
-    /// Set the value of an input channel (`motor.torque` [N·m], `table.force.x` [N], …).
+    /// Set the value of an input channel (`motor.torque` [N·m], `table.force.x` \[N\], …).
     ///
     /// Inputs are piecewise linear in time: the value set before a [`FeedDrive::step`] is
     /// reached at the end of that step, starting from the value of the end of the previous step
@@ -592,13 +592,13 @@ impl FeedDrive {
         Ok(r.dot(x))
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     #[must_use]
     pub fn time(&self) -> f64 {
         self.time
     }
 
-    /// Current nut-centre position [m].
+    /// Current nut-centre position \[m\].
     #[must_use]
     pub fn table_position(&self) -> f64 {
         self.x0 + self.table6[0]
@@ -682,7 +682,7 @@ impl FeedDrive {
         self.table6 = t6;
     }
 
-    /// Advance by `dt` [s] (any step; the iteration matrix is refactored when it changes).
+    /// Advance by `dt` \[s\] (any step; the iteration matrix is refactored when it changes).
     pub fn step(&mut self, dt: f64) -> Result<(), SimError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::BadStep { dt });
@@ -1072,7 +1072,7 @@ impl FeedDrive {
         self.base_accel
     }
 
-    /// Set a load on the table in the drive's own axes (force [N] and torque [N·m] about the
+    /// Set a load on the table in the drive's own axes (force \[N\] and torque [N·m] about the
     /// nut centre, the reference point of the `table.force.*`/`table.torque.*` channels), added
     /// to the channels and reached at the end of the next step. See
     /// [`FeedDrive::set_table_load`] for a load in world coordinates.

@@ -13,7 +13,7 @@ use nalgebra::{DMatrix, DVector, LU};
 /// Integrator state and the factorised iteration matrix.
 #[derive(Debug, Clone)]
 pub struct Newmark {
-    /// Step [s] the iteration matrix was built for.
+    /// Step \[s\] the iteration matrix was built for.
     pub h: f64,
     lu: LU<f64, Dyn, Dyn>,
     /// The iteration matrix' inverse, for the linear fast path of the time-domain drive

@@ -59,9 +59,9 @@ pub struct RandomTest {
     pub output: String,
     /// rms of the noise at the input (SI units): the excitation level.
     pub rms: f64,
-    /// Band of the noise [Hz].
+    /// Band of the noise \[Hz\].
     pub band_hz: (f64, f64),
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
     /// Samples per period (and per Welch segment): Δf = 1/(dt·n_fft).
     pub n_fft: usize,
@@ -69,22 +69,22 @@ pub struct RandomTest {
     pub settle: usize,
     /// Periods averaged.
     pub averaged: usize,
-    /// Bandwidth of the holding position loop on the motor [Hz] (ζ = 0.7).
+    /// Bandwidth of the holding position loop on the motor \[Hz\] (ζ = 0.7).
     pub hold_hz: f64,
-    /// Fade-in time of the noise [s].
+    /// Fade-in time of the noise \[s\].
     pub fade_s: f64,
     /// Noise seed.
     pub seed: u64,
 }
 
 impl RandomTest {
-    /// Lines of the estimate [Hz] (`k / (dt·n_fft)`).
+    /// Lines of the estimate \[Hz\] (`k / (dt·n_fft)`).
     #[must_use]
     pub fn resolution_hz(&self) -> f64 {
         1.0 / (self.dt * self.n_fft as f64)
     }
 
-    /// Run the test on `model` with the table at `x` [m]; `progress(steps)` is called every
+    /// Run the test on `model` with the table at `x` \[m\]; `progress(steps)` is called every
     /// 4096 steps. The estimate covers `band_hz`.
     pub fn run(
         &self,

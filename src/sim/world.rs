@@ -34,7 +34,7 @@ pub struct RapierWorld {
 }
 
 impl RapierWorld {
-    /// An empty world with step `dt` [s] and `substeps` solver iterations.
+    /// An empty world with step `dt` \[s\] and `substeps` solver iterations.
     #[must_use]
     pub fn new(dt: f64, substeps: usize) -> Self {
         RapierWorld {

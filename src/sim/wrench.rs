@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-/// A force [N] and a torque [N·m] about `point` [m], all in one frame (the caller's world
+/// A force \[N\] and a torque [N·m] about `point` \[m\], all in one frame (the caller's world
 /// unless a method says otherwise).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Wrench {
