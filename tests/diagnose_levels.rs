@@ -54,17 +54,25 @@ fn data_in(
     m
 }
 
+/// `diagnose` on the default drive, printing the level summary and the time-domain checks.
+fn diagnose_printing(m: &diagnose::features::MeasuredModes) -> diagnose::Diagnosis {
+    let d = diagnose::diagnose(&default_drive(), m, &DiagnoseOptions::default()).unwrap();
+    if let Some(ld) = d.level_dependence.as_ref() {
+        println!("{:#?}", ld.summary);
+    }
+    for c in &d.time_domain_checks {
+        println!("{}", c.note);
+    }
+    d
+}
+
 #[test]
 fn hidden_friction_moves_the_modes_with_the_level_and_the_time_domain_check_fits_it() {
     let f_c = 30.0;
     let m = data(&[(Effect::CoulombFriction, f_c)], &[0.01, 1.0], "friction");
     assert_eq!(m.levels(), vec![0.01, 1.0]);
-    let d = diagnose::diagnose(&default_drive(), &m, &DiagnoseOptions::default()).unwrap();
+    let d = diagnose_printing(&m);
     let ld = d.level_dependence.as_ref().expect("two levels");
-    println!("{:#?}", ld.summary);
-    for c in &d.time_domain_checks {
-        println!("{}", c.note);
-    }
     assert!(ld.significant, "χ² {} vs {}", ld.chi2, ld.chi2_threshold);
     assert_eq!(ld.trend, "falls");
     assert!(ld.routed.contains(&"coulomb-friction".to_string()));
@@ -128,12 +136,8 @@ fn hidden_backlash_raises_the_modes_with_the_level_and_is_named_in_the_time_doma
         "backlash",
         (50.0, 1100.0),
     );
-    let d = diagnose::diagnose(&default_drive(), &m, &DiagnoseOptions::default()).unwrap();
+    let d = diagnose_printing(&m);
     let ld = d.level_dependence.as_ref().expect("two levels");
-    println!("{:#?}", ld.summary);
-    for c in &d.time_domain_checks {
-        println!("{}", c.note);
-    }
     assert!(ld.significant, "χ² {} vs {}", ld.chi2, ld.chi2_threshold);
     assert_eq!(ld.trend, "rises");
     assert_eq!(ld.routed, vec!["backlash".to_string()]);

@@ -671,15 +671,7 @@ impl FeedDrive {
     fn update_physical(&mut self) {
         self.motor_angle = dot(self.rigid.t_motor.as_slice(), self.q.as_slice());
         self.screw_angle = dot(self.rigid.t_screw.as_slice(), self.q.as_slice());
-        let mut t6 = Vector6::zeros();
-        gemv_slices(
-            t6.as_mut_slice(),
-            1.0,
-            &self.rigid.t_table,
-            self.q.as_slice(),
-            0.0,
-        );
-        self.table6 = t6;
+        self.table6 = self.table_rows(&self.q);
     }
 
     /// Advance by `dt` \[s\] (any step; the iteration matrix is refactored when it changes).
@@ -1186,18 +1178,15 @@ impl FeedDrive {
     /// and angular): relative acceleration plus the base acceleration.
     #[must_use]
     pub fn table_acceleration_local(&self) -> Vector6<f64> {
-        let mut a6 = Vector6::zeros();
-        for (i, a) in a6.iter_mut().enumerate() {
-            *a = self.rigid.t_table.row(i).dot(&self.a.transpose());
-        }
-        a6 + Vector6::new(
-            self.base_accel.x,
-            self.base_accel.y,
-            self.base_accel.z,
-            0.0,
-            0.0,
-            0.0,
-        )
+        self.table_rows(&self.a)
+            + Vector6::new(
+                self.base_accel.x,
+                self.base_accel.y,
+                self.base_accel.z,
+                0.0,
+                0.0,
+                0.0,
+            )
     }
 
     /// The step of the last [`FeedDrive::step`] [s].
@@ -1209,15 +1198,20 @@ impl FeedDrive {
     /// centre [m/s], angular [rad/s]).
     #[must_use]
     pub fn table_velocity_local(&self) -> Vector6<f64> {
-        let mut v6 = Vector6::zeros();
+        self.table_rows(&self.v)
+    }
+
+    /// The table's six physical coordinates of a reduced vector (`T_table x`).
+    fn table_rows(&self, x: &DVector<f64>) -> Vector6<f64> {
+        let mut t6 = Vector6::zeros();
         gemv_slices(
-            v6.as_mut_slice(),
+            t6.as_mut_slice(),
             1.0,
             &self.rigid.t_table,
-            self.v.as_slice(),
+            x.as_slice(),
             0.0,
         );
-        v6
+        t6
     }
 
     /// The motor rotor's angular velocity relative to the frame [rad/s].
