@@ -8,8 +8,12 @@
 //! 2. the Y drive's frame follows the X table ([`Mount::move_base`]);
 //! 3. the Y servo steps the Y drive;
 //! 4. the Y axis' load on the X table for the next step ([`Mount::load_carrier`]);
-//! 5. both drives set their kinematic bodies, the caller steps the pipeline, the Y drive reads
-//!    the workpiece's contact on its table ([`FeedDrive::read_contacts`]).
+//! 5. both drives hand their state to their bodies ([`FeedDrive::sync_to_rapier`]), the caller
+//!    steps the pipeline, the X drive reads back its table and motor rotor, which Rapier
+//!    integrates (dynamic coupling: [`FeedDrive::attach_to_rapier_dynamic`],
+//!    [`FeedDrive::sync_from_rapier`]), and the Y drive — on a moving base, so with the
+//!    kinematic coupling — reads the workpiece's contact on its table
+//!    ([`FeedDrive::read_contacts`]).
 //!
 //! Stability of the two-way coupling: the Y axis' rigid mass (screw, table, workpiece) and its
 //! saddle and motor are in the X model as payload ([`FeedDrive::mounted_mass`]), the workpiece in
@@ -191,7 +195,9 @@ impl Machine {
         };
         let hx = insert(&x_urdf, &mut world, &x_frame, X0)?;
         let hy = insert(&y_urdf, &mut world, &y_frame, Y0)?;
-        x.attach_to_rapier(&hx, &mut world.bodies, &mut world.impulse_joints)?;
+        // X on the fixed bed: Rapier integrates its table and motor rotor (dynamic coupling);
+        // Y rides on the X table, a moving base: its bodies follow its solution (kinematic)
+        x.attach_to_rapier_dynamic(&hx, &mut world.bodies, &mut world.impulse_joints)?;
         y.attach_to_rapier(&hy, &mut world.bodies, &mut world.impulse_joints)?;
         let mount = Mount::new(&x, &y_frame, rigid_y, MOUNT_FILTER_HZ)?;
         mount.move_base(&x, &mut y)?;
@@ -237,6 +243,7 @@ impl Machine {
         self.x.sync_to_rapier(&mut self.world.bodies);
         self.y.sync_to_rapier(&mut self.world.bodies);
         self.world.step();
+        self.x.sync_from_rapier(&mut self.world.bodies, DT)?;
         let contact = self.y.read_contacts(
             &self.world.narrow_phase,
             &self.world.bodies,

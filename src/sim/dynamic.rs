@@ -1,46 +1,7 @@
 //! The dynamic coupling: Rapier integrates the drive's rigid bodies (the table, and the motor
 //! rotor on its revolute joint), feeddrive the flexible screw and the elements between them.
-//!
-//! Every step, in the order of the call pattern:
-//!
-//! 1. [`FeedDrive::step`] solves the whole drive with the average-acceleration scheme, as
-//!    without Rapier: the bodies' coordinates `q_B` and velocities `q̇_B` at the end of the
-//!    step follow from the forces of every element on them (a free body under the step's
-//!    average force).
-//! 2. [`FeedDrive::sync_to_rapier`] gives each dynamic body the constant velocity that carries
-//!    it from where it is to the solution's pose over the step, the *drift velocity*
-//!    `v_d = (c₊ − c)/h` at its centre of mass and `ω_d = log(R₊ Rᵀ)/h`. The drive's forces
-//!    enter Rapier as this velocity increment (an impulse), not as a force: a force computed
-//!    once per step is spread over Rapier's substeps and pumps energy (ζ = −4.4 % with 4
-//!    substeps at 746 Hz, `../shared/DESIGN.md`); a velocity is integrated by every substep
-//!    count to the same pose (Rapier integrates a substep as `x += v h/N`, and the rotation
-//!    linearised, exact to `(ω h)³/12` per step: 1e-19 rad for the table's vibration).
-//! 3. `PhysicsPipeline::step`: Rapier moves the bodies and solves their contacts and joints
-//!    with their Rapier masses, in the same solve as the caller's bodies (a workpiece on the
-//!    table takes part in the table's momentum exchange in the step itself: no lagged added
-//!    mass, no payload compensation).
-//! 4. [`FeedDrive::sync_from_rapier`] reads the bodies back. What Rapier did beyond the drift
-//!    (pose and velocity changes from contacts and joints) is the world's: the end velocity is
-//!    the solution's plus that change, written to the body and into the drive's state, whose
-//!    equilibrium acceleration is restored; the change of the drive's kinetic plus potential
-//!    energy is booked as [`EnergyReport::world_work`](super::EnergyReport).
-//!
-//! Without contacts the bodies land exactly on the solution (to round-off) whatever the
-//! substep count, so the drive's dynamics are the implicit scheme's — same FRFs, same exact
-//! energy balance — while Rapier owns and integrates the bodies (`tests/sim_dynamic.rs`).
-//!
-//! With a body of mass `M` on the table, the drive's implicit solve still assumes the table's
-//! own mass `m`, and Rapier shares the step's impulse between both. For a stiff spring `k` on
-//! the table this is again the trapezoidal rule for `m + M`, with the spring scaled to
-//! `k'' = α k / (1 − α k h²/(4(m+M)))`, `α = 1/(1 + k h²/(4m))`: unconditionally stable, and
-//! a frequency error below `(ω h)²/8 · M/(m+M)` of the light table's `ω = √(k/m)`.
-//!
-//! Requirements: a fixed frame (the drive's base body does not move; a drive on a moving base
-//! uses the kinematic coupling and [`super::Mount`]), the pipeline step equal to the drive's
-//! step, and the table body's origin at the nut centre (the URDF table frame). The dynamic
-//! bodies are made free of gravity (the drive's deflections are taken from its static
-//! equilibrium under its own weight, [`super::SimOptions::gravity`]), of Rapier's damping and
-//! of gyroscopic terms (the drive's model is linear in the table's small rotations).
+//! The scheme, its accuracy and its stability are described in [`crate::sim`] § Dynamic
+//! coupling.
 
 use super::drive::{FeedDrive, SimError};
 use super::embed::{Coupling, RapierLink};
