@@ -23,7 +23,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use feeddrive::model::samples;
 use feeddrive::sim::{FeedDrive, RapierWorld, SimOptions};
-use feeddrive::urdf::{self, RapierOptions, UrdfOptions};
+use feeddrive::urdf::{self, UrdfOptions};
 use nalgebra::Isometry3;
 use std::time::Instant;
 
@@ -33,18 +33,8 @@ const DT: f64 = 5e-5;
 fn world(h_out: &mut Option<feeddrive::urdf::rapier::RapierHandles>) -> RapierWorld {
     let loaded = urdf::load(samples::default_drive_path(), &UrdfOptions::default()).unwrap();
     let mut w = RapierWorld::new(DT, 1);
-    let opts = RapierOptions {
-        table_position: Some(0.2),
-        ..Default::default()
-    };
-    let h = loaded
-        .insert_into_rapier_with(
-            &mut w.bodies,
-            &mut w.colliders,
-            &mut w.impulse_joints,
-            &Isometry3::identity(),
-            &opts,
-        )
+    let h = w
+        .insert_drive(&loaded, &Isometry3::identity(), 0.2)
         .unwrap();
     *h_out = Some(h);
     w

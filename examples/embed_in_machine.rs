@@ -34,7 +34,7 @@ use feeddrive::sim::{
     in_table_frame, FeedDrive, MotionPoint, Mount, MoveProfile, RapierWorld, Servo, SimOptions,
     Wrench, MOUNT_FILTER_HZ,
 };
-use feeddrive::urdf::{self, RapierOptions, UrdfDrive, UrdfOptions};
+use feeddrive::urdf::{self, UrdfDrive, UrdfOptions};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 use std::fmt::Write as _;
@@ -181,20 +181,8 @@ impl Machine {
         };
         world.params.contact_softness = stiff;
         world.params.static_contact_softness = stiff;
-        let insert = |u: &UrdfDrive, w: &mut RapierWorld, pose: &Isometry3<f64>, x_t: f64| {
-            u.insert_into_rapier_with(
-                &mut w.bodies,
-                &mut w.colliders,
-                &mut w.impulse_joints,
-                pose,
-                &RapierOptions {
-                    table_position: Some(x_t),
-                    ..Default::default()
-                },
-            )
-        };
-        let hx = insert(&x_urdf, &mut world, &x_frame, X0)?;
-        let hy = insert(&y_urdf, &mut world, &y_frame, Y0)?;
+        let hx = world.insert_drive(&x_urdf, &x_frame, X0)?;
+        let hy = world.insert_drive(&y_urdf, &y_frame, Y0)?;
         // X on the fixed bed: Rapier integrates its table and motor rotor (dynamic coupling);
         // Y rides on the X table, a moving base: its bodies follow its solution (kinematic)
         x.attach_to_rapier_dynamic(&hx, &mut world.bodies, &mut world.impulse_joints)?;

@@ -4,7 +4,7 @@
 
 use feeddrive::model::samples;
 use feeddrive::sim::{FeedDrive, RapierWorld, SimOptions};
-use feeddrive::urdf::{self, RapierHandles, RapierOptions, UrdfOptions};
+use feeddrive::urdf::{self, RapierHandles, UrdfOptions};
 use nalgebra::Isometry3;
 
 const DT: f64 = 5e-5;
@@ -12,18 +12,7 @@ const DT: f64 = 5e-5;
 fn world(x0: f64, substeps: usize) -> (RapierWorld, RapierHandles, FeedDrive) {
     let loaded = urdf::load(samples::default_drive_path(), &UrdfOptions::default()).unwrap();
     let mut w = RapierWorld::new(DT, substeps);
-    let h = loaded
-        .insert_into_rapier_with(
-            &mut w.bodies,
-            &mut w.colliders,
-            &mut w.impulse_joints,
-            &Isometry3::identity(),
-            &RapierOptions {
-                table_position: Some(x0),
-                ..Default::default()
-            },
-        )
-        .unwrap();
+    let h = w.insert_drive(&loaded, &Isometry3::identity(), x0).unwrap();
     let mut drive = FeedDrive::new(&loaded.model, x0, &SimOptions::default()).unwrap();
     drive
         .attach_to_rapier_dynamic(&h, &mut w.bodies, &mut w.impulse_joints)
@@ -129,17 +118,8 @@ fn dynamic_coupling_refuses_a_mismatched_step_a_moving_base_and_a_late_attach() 
     // attaching a drive that has already moved
     let loaded = urdf::load(samples::default_drive_path(), &UrdfOptions::default()).unwrap();
     let mut w2 = RapierWorld::new(DT, 4);
-    let h2 = loaded
-        .insert_into_rapier_with(
-            &mut w2.bodies,
-            &mut w2.colliders,
-            &mut w2.impulse_joints,
-            &Isometry3::identity(),
-            &RapierOptions {
-                table_position: Some(0.2),
-                ..Default::default()
-            },
-        )
+    let h2 = w2
+        .insert_drive(&loaded, &Isometry3::identity(), 0.2)
         .unwrap();
     let err = drive
         .attach_to_rapier_dynamic(&h2, &mut w2.bodies, &mut w2.impulse_joints)

@@ -5,7 +5,7 @@
 use feeddrive::linear::LinearSystem;
 use feeddrive::model::{samples, DriveModel, Effect, MassProperties, PayloadSpec};
 use feeddrive::sim::{FeedDrive, RapierWorld, SimError, SimOptions};
-use feeddrive::urdf::{self, RapierOptions, UrdfOptions};
+use feeddrive::urdf::{self, UrdfOptions};
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3};
 use rapier3d_f64::prelude::*;
 
@@ -49,18 +49,7 @@ fn scene(model: &DriveModel, x0: f64, gravity: Vector3<f64>, opts: &SimOptions) 
     let loaded = urdf::load(samples::default_drive_path(), &UrdfOptions::default()).unwrap();
     let mut w = RapierWorld::new(DT, 4);
     w.gravity = Vector::new(gravity.x, gravity.y, gravity.z);
-    let h = loaded
-        .insert_into_rapier_with(
-            &mut w.bodies,
-            &mut w.colliders,
-            &mut w.impulse_joints,
-            &Isometry3::identity(),
-            &RapierOptions {
-                table_position: Some(x0),
-                ..Default::default()
-            },
-        )
-        .unwrap();
+    let h = w.insert_drive(&loaded, &Isometry3::identity(), x0).unwrap();
     let mut drive = FeedDrive::new(model, x0, opts).unwrap();
     drive
         .attach_to_rapier(&h, &mut w.bodies, &mut w.impulse_joints)

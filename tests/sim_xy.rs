@@ -12,7 +12,7 @@ use feeddrive::sim::{
     in_table_frame, FeedDrive, MotionPoint, Mount, MoveProfile, RapierWorld, Servo, SimOptions,
     MOUNT_FILTER_HZ,
 };
-use feeddrive::urdf::{self, rapier::vec_from_rapier, RapierOptions, UrdfDrive, UrdfOptions};
+use feeddrive::urdf::{self, rapier::vec_from_rapier, UrdfDrive, UrdfOptions};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 
@@ -79,19 +79,8 @@ fn machine(filter_hz: f64) -> Machine {
     };
     w.params.contact_softness = stiff;
     w.params.static_contact_softness = stiff;
-    let mut ins = |u: &UrdfDrive, pose: &Isometry3<f64>, x_t: f64| {
-        u.insert_into_rapier_with(
-            &mut w.bodies,
-            &mut w.colliders,
-            &mut w.impulse_joints,
-            pose,
-            &RapierOptions {
-                table_position: Some(x_t),
-                ..Default::default()
-            },
-        )
-        .unwrap()
-    };
+    let mut ins =
+        |u: &UrdfDrive, pose: &Isometry3<f64>, x_t: f64| w.insert_drive(u, pose, x_t).unwrap();
     let hx = ins(&xu, &Isometry3::identity(), X0);
     let hy = ins(&yu, &y_frame, Y0);
     x.attach_to_rapier(&hx, &mut w.bodies, &mut w.impulse_joints)

@@ -3,6 +3,8 @@
 //! (rapier3d-f64 0.36: thirteen arguments). A larger simulation keeps its own sets; the drive
 //! only needs `&mut RigidBodySet` (and the joint set once, to attach).
 
+use crate::urdf::{RapierHandles, RapierOptions, UrdfDrive, UrdfError};
+use nalgebra::Isometry3;
 use rapier3d_f64::prelude::*;
 
 /// A Rapier world: sets, pipeline, parameters and gravity.
@@ -55,6 +57,27 @@ impl RapierWorld {
             },
             gravity: Vector::new(0.0, 0.0, -9.81),
         }
+    }
+
+    /// Insert a drive's bodies, colliders and joints into this world's sets, its frame at
+    /// `frame_pose`, the table at `table_position` [m] (what [`UrdfDrive::insert_into_rapier_with`]
+    /// does for a caller's own sets).
+    pub fn insert_drive(
+        &mut self,
+        drive: &UrdfDrive,
+        frame_pose: &Isometry3<f64>,
+        table_position: f64,
+    ) -> Result<RapierHandles, UrdfError> {
+        drive.insert_into_rapier_with(
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            frame_pose,
+            &RapierOptions {
+                table_position: Some(table_position),
+                ..Default::default()
+            },
+        )
     }
 
     /// One pipeline step.
