@@ -240,7 +240,7 @@ fn interleaved(_c: &mut Criterion) {
             quantile(v, 0.95)
         )
     };
-    println!("\n== interleaved: {rounds} rounds of {n}-step batches (bare, co-simulated, drive alone) ==");
+    println!("\n== interleaved: {rounds} rounds of {n}-step batches (bare, co-simulated with each coupling, drive alone) ==");
     println!("bare Rapier step            {}", us(&tb));
     println!("co-simulated step           {}", us(&tc));
     println!("  dynamic coupling          {}", us(&tdy));
