@@ -317,3 +317,68 @@ fn a_feed_move_with_rapier_integrating_the_bodies_equals_the_drive_alone() {
     assert!(worst_angle < 1e-8, "{worst_angle} rad");
     assert!(e.balance_error().abs() < 1e-6 * e.input_work.abs().max(e.world_work.abs()));
 }
+
+/// Without `guideway-compliance` the table has only its axial coordinate: it keeps its
+/// prismatic joint in Rapier, which holds the rest. Without `coupling-compliance` the rotor
+/// turns with the screw: it stays kinematic, and its joint goes. Both runs equal the drive
+/// alone.
+#[test]
+fn a_rigid_guideway_keeps_the_prismatic_joint_and_a_rigid_coupling_a_kinematic_rotor() {
+    use feeddrive::model::Effect;
+    let x0 = 0.2;
+    for (off, kept_expected, motor_dynamic) in [
+        (
+            Effect::GuidewayCompliance,
+            vec!["motor_joint", "table_joint"],
+            true,
+        ),
+        (Effect::CouplingCompliance, vec![], false),
+    ] {
+        let mut model = samples::default_drive();
+        model.effects.disable(off);
+        let loaded = urdf::load(samples::default_drive_path(), &UrdfOptions::default()).unwrap();
+        let mut w = RapierWorld::new(DT, 4);
+        let h = w.insert_drive(&loaded, &Isometry3::identity(), x0).unwrap();
+        let mut drive = FeedDrive::new(&model, x0, &SimOptions::default()).unwrap();
+        drive
+            .attach_to_rapier_dynamic(&h, &mut w.bodies, &mut w.impulse_joints)
+            .unwrap();
+        let mut kept: Vec<&str> = h
+            .joints
+            .iter()
+            .filter(|(_, j)| w.impulse_joints.get(**j).is_some())
+            .map(|(n, _)| n.as_str())
+            .collect();
+        kept.sort_unstable();
+        assert_eq!(kept, kept_expected, "{off:?}");
+        let motor = h.body("motor_rotor").unwrap();
+        assert_eq!(w.bodies[motor].is_dynamic(), motor_dynamic);
+        assert!(w.bodies[h.body("table").unwrap()].is_dynamic());
+        let mut alone = FeedDrive::new(&model, x0, &SimOptions::default()).unwrap();
+        let (mut worst, mut scale) = (0.0f64, 0.0f64);
+        for k in 0..4000 {
+            let t = torque((k + 1) as f64 * DT);
+            for d in [&mut alone, &mut drive] {
+                d.set_input("motor.torque", t).unwrap();
+                d.step(DT).unwrap();
+            }
+            drive.sync_to_rapier(&mut w.bodies);
+            w.step();
+            drive.sync_from_rapier(&mut w.bodies, DT).unwrap();
+            let (a, b) = (
+                alone.output("table.disp.x").unwrap(),
+                drive.output("table.disp.x").unwrap(),
+            );
+            worst = worst.max((a - b).abs());
+            scale = scale.max(a.abs());
+        }
+        println!("{off:?} off: worst |Δx| {worst:e} of {scale:e} m");
+        assert!(worst < 1e-8 * scale, "{off:?}: {worst} of {scale}");
+        // Rapier moved the table there (its joint did not pull it elsewhere)
+        let tx = w.bodies[h.body("table").unwrap()].translation().x;
+        assert!((tx - drive.table_position()).abs() < 1e-12, "{tx}");
+        assert!((drive.table_position() - x0).abs() > 0.5 * scale);
+        let e = drive.energy();
+        assert!(e.balance_error().abs() < 1e-9 * e.input_work, "{e:?}");
+    }
+}
