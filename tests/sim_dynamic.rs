@@ -107,6 +107,21 @@ fn dynamic_coupling_refuses_a_mismatched_step_a_moving_base_and_a_late_attach() 
     let err = drive.sync_from_rapier(&mut w.bodies, 2.0 * DT).unwrap_err();
     assert!(matches!(err, SimError::StepMismatch { .. }), "{err}");
     println!("{err}");
+    // two drive steps before one pipeline step: refused, not silently averaged
+    let (mut w3, h3, mut d3) = world(0.2, 4);
+    for _ in 0..2 {
+        d3.set_input("motor.torque", 0.1).unwrap();
+        d3.step(DT).unwrap();
+    }
+    d3.sync_to_rapier(&mut w3.bodies);
+    w3.step();
+    let e3 = d3.sync_from_rapier(&mut w3.bodies, DT).unwrap_err();
+    assert!(matches!(e3, SimError::Coupling(_)), "{e3}");
+    println!("{e3}");
+    // Rapier's table carries the model's table mass (it shares contact impulses by it)
+    let tm = samples::default_drive().table_mass().mass;
+    let rm = w3.bodies[h3.body("table").unwrap()].mass();
+    assert!((rm / tm - 1.0).abs() < 1e-12, "{rm} vs {tm}");
     let err = drive
         .set_base_motion(&BaseMotion {
             pose: Isometry3::identity(),

@@ -150,6 +150,12 @@ pub enum SimError {
     /// The drive cannot be coupled to Rapier this way.
     #[error("Rapier coupling: {0}")]
     Coupling(String),
+    /// The reduced mass matrix at a table position is singular.
+    #[error("the reduced mass matrix at table position {x_t} m is singular")]
+    SingularMass {
+        /// Table position \[m\].
+        x_t: f64,
+    },
 }
 
 /// Energy bookkeeping \[J\] (paper 002: energy input, dissipated, kinetic, potential).
@@ -168,7 +174,9 @@ pub struct EnergyReport {
     /// Work done on the drive's Rapier-integrated bodies by the rest of the Rapier world
     /// since the start (contacts, joints, forces added in Rapier): what their state after a
     /// pipeline step holds beyond the drive's own prediction (dynamic coupling,
-    /// [`FeedDrive::attach_to_rapier_dynamic`]; zero otherwise).
+    /// [`FeedDrive::attach_to_rapier_dynamic`]; zero otherwise). It is defined by that state
+    /// change, so the balance cannot check what the world did (its momentum exchange is
+    /// Rapier's); it checks the drive's own integration around it.
     pub world_work: f64,
 }
 
@@ -274,6 +282,8 @@ pub struct FeedDrive {
     since_check: usize,
     /// Linear steps since the equilibrium was last restored (see [`FeedDrive::step`]).
     since_refresh: usize,
+    /// Steps taken since the start.
+    pub(super) steps: u64,
     /// `M⁻¹` of the current basis (the equilibrium acceleration after the Rapier world moved
     /// the drive's bodies, dynamic coupling).
     m_inv: DMatrix<f64>,
@@ -405,6 +415,7 @@ impl FeedDrive {
             force_floor: 0.0,
             since_check: 0,
             since_refresh: 0,
+            steps: 0,
             m_inv: DMatrix::zeros(0, 0),
             mk: DMatrix::zeros(0, 0),
             mc: DMatrix::zeros(0, 0),
@@ -422,7 +433,7 @@ impl FeedDrive {
         sys.m
             .clone()
             .try_inverse()
-            .ok_or_else(|| SimError::Coupling("the reduced mass matrix is singular".to_string()))
+            .ok_or(SimError::SingularMass { x_t: sys.x_t })
     }
 
     /// `A⁻¹ K_lin`, `A⁻¹ C_lin` for the current iteration matrix, `M⁻¹ K_lin`, `M⁻¹ C_lin`
@@ -935,6 +946,7 @@ impl FeedDrive {
         std::mem::swap(&mut self.a, &mut self.buf.a1);
         std::mem::swap(&mut self.f_ext, &mut self.buf.f1);
         self.time += dt;
+        self.steps += 1;
         if !self.nonlinear.is_empty() {
             self.commit_states(dt);
         }
@@ -1000,14 +1012,16 @@ impl FeedDrive {
             lu.solve(&(&cross * y))
                 .unwrap_or_else(|| DVector::zeros(new.n_coords()))
         };
+        let m_inv = Self::mass_inverse(&new)?;
         let e0 = self.energy();
         let e_before = e0.kinetic + e0.potential;
+        let v_nl_before = self.nonlinear_potential(&self.q);
         let (q, v) = (proj(&self.q), proj(&self.v));
         self.sys = new;
         (self.k_lin, self.c_lin, self.k_lin_pot, self.nonlinear) =
             Self::linear_part(&self.linear, &self.sys);
         self.rigid = RigidVectors::new(&self.linear, &self.sys);
-        self.m_inv = Self::mass_inverse(&self.sys)?;
+        self.m_inv = m_inv;
         self.body_cols = BodyColumns::of(&self.sys);
         let mut inputs = std::mem::take(&mut self.inputs);
         for inp in inputs.values_mut() {
@@ -1030,6 +1044,17 @@ impl FeedDrive {
         self.step_matrices();
         self.f_ext = f;
         self.update_physical();
+        // the projection changes the nonlinear elements' deflections: their stored energy
+        // changes with it (booked as work on them, so that it is not taken for dissipation; the
+        // rebasing term books it as the projection's), and the next step's trapezoidal work
+        // starts from their forces in the new basis
+        self.nl_work += self.nonlinear_potential(&self.q) - v_nl_before;
+        for (j, &i) in self.nonlinear.iter().enumerate() {
+            let b = &self.sys.element_b[i];
+            self.nl_prev[j] = self
+                .element(i)
+                .force((b * &self.q).as_slice(), (b * &self.v).as_slice());
+        }
         let e1 = self.energy();
         self.energy.rebasing += e1.kinetic + e1.potential - e_before;
         self.energy.kinetic = e1.kinetic;

@@ -20,6 +20,8 @@ pub(super) struct DynamicState {
     table_free: bool,
     /// What [`FeedDrive::sync_to_rapier`] set, for [`FeedDrive::sync_from_rapier`].
     pending: Option<Pending>,
+    /// The drive's step count at the last [`FeedDrive::sync_from_rapier`] (or the attach).
+    synced_at: u64,
 }
 
 /// The velocities set on one body for one step (world axes, linear at the centre of mass).
@@ -36,6 +38,8 @@ struct BodyStep {
 #[derive(Debug, Clone, Copy)]
 struct Pending {
     h: f64,
+    /// Drive steps since the last read-back (one expected).
+    steps: u64,
     table: BodyStep,
     motor: Option<BodyStep>,
 }
@@ -128,6 +132,7 @@ impl FeedDrive {
                 motor_dynamic,
                 table_free,
                 pending: None,
+                synced_at: self.steps,
             })),
         )?;
         if bodies[link.base].is_dynamic() {
@@ -160,6 +165,23 @@ impl FeedDrive {
             b.set_body_type(rapier3d_f64::prelude::RigidBodyType::Dynamic, true);
             free_of_rapier_loads(b);
         }
+        // Rapier shares contact and joint impulses by its masses: the table body gets the
+        // model's table mass (with the payload the model carries), in the table frame (the
+        // body's frame); its colliders have zero density
+        let tm = m.table_mass();
+        let inertia = rapier3d_f64::math::Matrix::from_cols(
+            vec_to_rapier(&tm.inertia.column(0).into_owned()),
+            vec_to_rapier(&tm.inertia.column(1).into_owned()),
+            vec_to_rapier(&tm.inertia.column(2).into_owned()),
+        );
+        bodies[link.table].set_additional_mass_properties(
+            rapier3d_f64::prelude::MassProperties::with_inertia_matrix(
+                vec_to_rapier(&tm.com),
+                tm.mass,
+                inertia,
+            ),
+            true,
+        );
         self.rapier = Some(link);
         Ok(())
     }
@@ -217,8 +239,14 @@ impl FeedDrive {
         } else {
             None
         };
+        let steps = self.steps;
         if let Some(Coupling::Dynamic(d)) = self.rapier.as_mut().map(|l| &mut l.coupling) {
-            d.pending = Some(Pending { h, table, motor });
+            d.pending = Some(Pending {
+                h,
+                steps: steps - d.synced_at,
+                table,
+                motor,
+            });
         }
     }
 
@@ -228,47 +256,66 @@ impl FeedDrive {
     /// during the step — written to the bodies too — and the energy that change brought is
     /// booked as the world's work. The drive's next [`FeedDrive::step`] starts from there.
     pub fn sync_from_rapier(&mut self, bodies: &mut RigidBodySet, dt: f64) -> Result<(), SimError> {
-        let Some(l) = self.rapier.as_mut() else {
-            return Err(SimError::NotAttached("sync_from_rapier"));
-        };
-        let Coupling::Dynamic(d) = &mut l.coupling else {
-            return Ok(());
-        };
-        let Some(p) = d.pending.take() else {
-            return Ok(());
-        };
-        let table_free = d.table_free;
-        let cols = self.body_cols;
-        let (v6_solution, rate_solution) = (self.table_velocity_local(), self.motor_velocity());
         let Some(l) = self.rapier.as_ref() else {
             return Err(SimError::NotAttached("sync_from_rapier"));
         };
+        let Coupling::Dynamic(d) = &l.coupling else {
+            return Ok(());
+        };
+        let Some(p) = d.pending else {
+            return Ok(());
+        };
+        let table_free = d.table_free;
         if !(dt.is_finite() && (dt - p.h).abs() <= 1e-12 * p.h) {
             return Err(SimError::StepMismatch {
                 drive_dt: p.h,
                 rapier_dt: dt,
             });
         }
-        let fr_inv = l.frame0_rotation().inverse();
-        let missing = |link: &str| SimError::MissingBody(link.to_string());
+        if p.steps != 1 {
+            return Err(SimError::Coupling(format!(
+                "{} drive steps between two pipeline steps: with the dynamic coupling the drive \
+                 takes exactly one step (then sync_to_rapier) before each pipeline step",
+                p.steps
+            )));
+        }
+        let cols = self.body_cols;
+        let n_table = if table_free { 6 } else { 1 };
+        if cols.table[..n_table].iter().any(Option::is_none)
+            || (p.motor.is_some() && cols.motor.is_none())
+        {
+            return Err(SimError::Coupling(
+                "the drive's body coordinates changed since attach".to_string(),
+            ));
+        }
         let model = self.linear.model();
+        let missing = |link: &str| SimError::MissingBody(link.to_string());
+        if let Some(b) = bodies.get(l.base) {
+            let moved = pose_from_rapier(b.position()).inverse() * l.base0_pose();
+            if moved.translation.vector.norm() > 1e-12 || moved.rotation.angle() > 1e-12 {
+                return Err(SimError::Coupling(format!(
+                    "the base body of link `{}` moved: the dynamic coupling needs a fixed frame",
+                    model.base_link
+                )));
+            }
+        }
+        let (v6_solution, rate_solution) = (self.table_velocity_local(), self.motor_velocity());
+        let fr_inv = l.frame0_rotation().inverse();
         // the table: pose → coordinates; velocity: solution + the world's change
         let tb = bodies
-            .get_mut(l.table)
+            .get(l.table)
             .ok_or_else(|| missing(&model.table.link))?;
         let pose = pose_from_rapier(tb.position());
         let t6 = l.table_coords(&pose);
         let dv = vec_from_rapier(&tb.linvel()) - p.table.v_d;
         let dw = vec_from_rapier(&tb.angvel()) - p.table.w_d;
-        tb.set_linvel(vec_to_rapier(&(p.table.v_end + dv)), true);
-        tb.set_angvel(vec_to_rapier(&(p.table.w_end + dw)), true);
+        let mut writes = vec![(l.table, p.table.v_end + dv, p.table.w_end + dw)];
         let com = vec_from_rapier(&tb.center_of_mass());
         let dt_nut = fr_inv * (dv - dw.cross(&(com - pose.translation.vector)));
         let dpsi = fr_inv * dw;
         let dv6 = Vector6::new(dt_nut.x, dt_nut.y, dt_nut.z, dpsi.x, dpsi.y, dpsi.z);
         let v6 = v6_solution + dv6;
         let mut set = Vec::with_capacity(7);
-        let n_table = if table_free { 6 } else { 1 };
         for i in 0..n_table {
             if let Some(c) = cols.table[i] {
                 set.push((c, t6[i], v6[i]));
@@ -277,16 +324,28 @@ impl FeedDrive {
         // the motor rotor: angle (the turn nearest the solution's) and axial angular velocity
         if let (Some(mp), Some(c)) = (p.motor, cols.motor) {
             let mb = bodies
-                .get_mut(l.motor)
+                .get(l.motor)
                 .ok_or_else(|| missing(&model.motor.link))?;
             let angle = l.motor_angle(&pose_from_rapier(mb.position()), self.motor_angle);
             let dv = vec_from_rapier(&mb.linvel()) - mp.v_d;
             let dw = vec_from_rapier(&mb.angvel()) - mp.w_d;
-            mb.set_linvel(vec_to_rapier(&(mp.v_end + dv)), true);
-            mb.set_angvel(vec_to_rapier(&(mp.w_end + dw)), true);
+            writes.push((l.motor, mp.v_end + dv, mp.w_end + dw));
             let rate = rate_solution + l.axis_world().dot(&dw);
             set.push((c, angle, rate));
         }
-        self.impose_body_state(&set)
+        // into the drive first (it may refuse a non-finite state), then into the bodies
+        self.impose_body_state(&set)?;
+        for (h, v, w) in writes {
+            if let Some(b) = bodies.get_mut(h) {
+                b.set_linvel(vec_to_rapier(&v), true);
+                b.set_angvel(vec_to_rapier(&w), true);
+            }
+        }
+        let steps = self.steps;
+        if let Some(Coupling::Dynamic(d)) = self.rapier.as_mut().map(|l| &mut l.coupling) {
+            d.pending = None;
+            d.synced_at = steps;
+        }
+        Ok(())
     }
 }

@@ -74,6 +74,11 @@ impl RapierLink {
         self.frame0.rotation * Vector3::x()
     }
 
+    /// The base body's pose at attach (world).
+    pub(super) fn base0_pose(&self) -> Isometry3<f64> {
+        self.base0
+    }
+
     /// The drive frame's orientation at attach (world).
     pub(super) fn frame0_rotation(&self) -> UnitQuaternion<f64> {
         self.frame0.rotation
@@ -98,7 +103,8 @@ impl RapierLink {
         let rel = pose.rotation * self.motor0.rotation.inverse();
         let phi = rel.scaled_axis().dot(&self.axis_world());
         let tau = std::f64::consts::TAU;
-        near + (phi - near) - tau * ((phi - near) / tau).round()
+        let d = phi - near;
+        near + (d - tau * (d / tau).round())
     }
 }
 

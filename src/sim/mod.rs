@@ -78,14 +78,19 @@
 //! modes within 0.6 % of the linear model that carries the block as payload).
 //!
 //! Rapier integrates the spinning rotor's rotation linearised per substep, short by
-//! `(ω h)³/(12 N²)` per step: it comes back as a world change of the motor angle (2e-10 rad over
-//! a 30 mm feed move, booked as world work). When Rapier hands the velocities back bit for bit
+//! `(ω h)³/(12 N²)` per step: it comes back as a world change of the motor angle, booked as
+//! world work — 2.2e-10 rad over the 30 mm feed move of `tests/sim_dynamic.rs` (90 rad/s), but
+//! 2e-8 rad per step at 3000 rpm with h = 50 µs and 4 substeps (a lag of 4e-4 rad/s that the
+//! coupling takes up); choose the step for the rotor's top speed accordingly. When Rapier hands the velocities back bit for bit
 //! and the poses within round-off (nothing touched the bodies), the drive's state stands and
 //! the next drift starts from Rapier's pose, so round-off does not accumulate.
 //!
-//! Requirements: a fixed frame (the drive's base body does not move; a drive on a moving base
-//! uses the kinematic coupling and [`Mount`]), the pipeline step equal to the drive's
-//! step, and the table body's origin at the nut centre (the URDF table frame). The dynamic
+//! Requirements, checked where they can be (errors, not silent drift): a fixed frame (the
+//! drive's base body does not move; a drive on a moving base uses the kinematic coupling and
+//! [`Mount`]), exactly one drive step of the pipeline's length before each pipeline step, and
+//! the table body's origin at the nut centre (the URDF table frame). The table body gets the
+//! model's table mass (with the payload the model carries), since Rapier shares contact
+//! impulses by its masses. The dynamic
 //! bodies are made free of gravity (the drive's deflections are taken from its static
 //! equilibrium under its own weight, [`SimOptions::gravity`]), of Rapier's damping and
 //! of gyroscopic terms (the drive's model is linear in the table's small rotations).

@@ -60,7 +60,7 @@ impl RapierWorld {
     }
 
     /// Insert a drive's bodies, colliders and joints into this world's sets, its frame at
-    /// `frame_pose`, the table at `table_position` [m] (what [`UrdfDrive::insert_into_rapier_with`]
+    /// `frame_pose`, the table at `table_position` \[m\] (what [`UrdfDrive::insert_into_rapier_with`]
     /// does for a caller's own sets).
     pub fn insert_drive(
         &mut self,
