@@ -1044,17 +1044,8 @@ impl FeedDrive {
         self.step_matrices();
         self.f_ext = f;
         self.update_physical();
-        // the projection changes the nonlinear elements' deflections: their stored energy
-        // changes with it (booked as work on them, so that it is not taken for dissipation; the
-        // rebasing term books it as the projection's), and the next step's trapezoidal work
-        // starts from their forces in the new basis
-        self.nl_work += self.nonlinear_potential(&self.q) - v_nl_before;
-        for (j, &i) in self.nonlinear.iter().enumerate() {
-            let b = &self.sys.element_b[i];
-            self.nl_prev[j] = self
-                .element(i)
-                .force((b * &self.q).as_slice(), (b * &self.v).as_slice());
-        }
+        // the projection changes the nonlinear elements' deflections
+        self.nonlinear_state_moved(v_nl_before);
         let e1 = self.energy();
         self.energy.rebasing += e1.kinetic + e1.potential - e_before;
         self.energy.kinetic = e1.kinetic;
@@ -1327,19 +1318,26 @@ impl FeedDrive {
         }
         let r = &self.f_ext - self.internal(&self.q, &self.v);
         gemv(&mut self.a, 1.0, &self.m_inv, &r, 0.0);
+        let e1 = self.mechanical_energy(&mut tmp);
+        self.energy.world_work += e1 - e0;
+        self.nonlinear_state_moved(v_nl0);
+        self.update_physical();
+        Ok(())
+    }
+
+    /// The state moved outside a step (a basis projection, the Rapier world's change of the
+    /// bodies) with the nonlinear elements' stored energy at `v_nl_before`: their change of
+    /// stored energy is booked as work on them (so that it is not taken for dissipation; the
+    /// caller books it as the projection's or the world's), and the next step's trapezoidal work
+    /// starts from their forces at the new state.
+    fn nonlinear_state_moved(&mut self, v_nl_before: f64) {
+        self.nl_work += self.nonlinear_potential(&self.q) - v_nl_before;
         for (j, &i) in self.nonlinear.iter().enumerate() {
             let b = &self.sys.element_b[i];
             self.nl_prev[j] = self
                 .element(i)
                 .force((b * &self.q).as_slice(), (b * &self.v).as_slice());
         }
-        let e1 = self.mechanical_energy(&mut tmp);
-        self.energy.world_work += e1 - e0;
-        // the jump's work on the nonlinear elements is their change of stored energy (booked
-        // as work on them, so that it is not taken for dissipation)
-        self.nl_work += self.nonlinear_potential(&self.q) - v_nl0;
-        self.update_physical();
-        Ok(())
     }
 
     /// A load given in world coordinates as the drive sees it: force and torque about the nut

@@ -45,13 +45,9 @@ struct Pending {
 }
 
 impl DynamicState {
-    /// The bodies Rapier integrates.
-    pub(super) fn dynamic_bodies(&self, l: &RapierLink) -> Vec<RigidBodyHandle> {
-        let mut v = vec![l.table];
-        if self.motor_dynamic {
-            v.push(l.motor);
-        }
-        v
+    /// Whether Rapier integrates body `h` (the table, the rotor when it is dynamic).
+    pub(super) fn integrates(&self, l: &RapierLink, h: RigidBodyHandle) -> bool {
+        h == l.table || (self.motor_dynamic && h == l.motor)
     }
 }
 
@@ -309,16 +305,20 @@ impl FeedDrive {
         let t6 = l.table_coords(&pose);
         let dv = vec_from_rapier(&tb.linvel()) - p.table.v_d;
         let dw = vec_from_rapier(&tb.angvel()) - p.table.w_d;
-        let mut writes = vec![(l.table, p.table.v_end + dv, p.table.w_end + dw)];
+        // (fixed arrays: no allocation per step)
+        let mut writes = [(l.table, p.table.v_end + dv, p.table.w_end + dw); 2];
+        let mut n_writes = 1;
         let com = vec_from_rapier(&tb.center_of_mass());
         let dt_nut = fr_inv * (dv - dw.cross(&(com - pose.translation.vector)));
         let dpsi = fr_inv * dw;
         let dv6 = Vector6::new(dt_nut.x, dt_nut.y, dt_nut.z, dpsi.x, dpsi.y, dpsi.z);
         let v6 = v6_solution + dv6;
-        let mut set = Vec::with_capacity(7);
+        let mut set = [(0, 0.0, 0.0); 7];
+        let mut n_set = 0;
         for i in 0..n_table {
             if let Some(c) = cols.table[i] {
-                set.push((c, t6[i], v6[i]));
+                set[n_set] = (c, t6[i], v6[i]);
+                n_set += 1;
             }
         }
         // the motor rotor: angle (the turn nearest the solution's) and axial angular velocity
@@ -329,13 +329,15 @@ impl FeedDrive {
             let angle = l.motor_angle(&pose_from_rapier(mb.position()), self.motor_angle);
             let dv = vec_from_rapier(&mb.linvel()) - mp.v_d;
             let dw = vec_from_rapier(&mb.angvel()) - mp.w_d;
-            writes.push((l.motor, mp.v_end + dv, mp.w_end + dw));
+            writes[n_writes] = (l.motor, mp.v_end + dv, mp.w_end + dw);
+            n_writes += 1;
             let rate = rate_solution + l.axis_world().dot(&dw);
-            set.push((c, angle, rate));
+            set[n_set] = (c, angle, rate);
+            n_set += 1;
         }
         // into the drive first (it may refuse a non-finite state), then into the bodies
-        self.impose_body_state(&set)?;
-        for (h, v, w) in writes {
+        self.impose_body_state(&set[..n_set])?;
+        for &(h, v, w) in &writes[..n_writes] {
             if let Some(b) = bodies.get_mut(h) {
                 b.set_linvel(vec_to_rapier(&v), true);
                 b.set_angvel(vec_to_rapier(&w), true);

@@ -279,10 +279,10 @@ impl FeedDrive {
         let poses = self.body_poses(l);
         let dynamic = match &l.coupling {
             Coupling::Kinematic => None,
-            Coupling::Dynamic(d) => Some(d.dynamic_bodies(l)),
+            Coupling::Dynamic(d) => Some(d),
         };
         for (h, p) in poses {
-            if dynamic.as_ref().is_some_and(|d| d.contains(&h)) {
+            if dynamic.is_some_and(|d| d.integrates(l, h)) {
                 continue;
             }
             if let Some(b) = bodies.get_mut(h) {
