@@ -175,12 +175,7 @@ impl Machine {
         // a stiff contact: Rapier's default regularisation (30 Hz, damping ratio 10, for games
         // at 60 Hz steps) lets a resting body creep into the table (85 µm in 1.5 s measured
         // here); at 1 kHz it settles at g/ω² = 0.25 µm
-        let stiff = SpringCoefficients {
-            natural_frequency: CONTACT_HZ,
-            damping_ratio: 1.0,
-        };
-        world.params.contact_softness = stiff;
-        world.params.static_contact_softness = stiff;
+        world.set_contact_stiffness(CONTACT_HZ, 1.0);
         let hx = world.insert_drive(&x_urdf, &x_frame, X0)?;
         let hy = world.insert_drive(&y_urdf, &y_frame, Y0)?;
         // X on the fixed bed: Rapier integrates its table and motor rotor (dynamic coupling);

@@ -2,6 +2,8 @@
 //! flexible screw and the elements. Checked against the drive run alone (same scheme, no
 //! Rapier), for every substep count, and with a heavy body resting on the table.
 
+mod common;
+
 use feeddrive::model::samples;
 use feeddrive::sim::{FeedDrive, RapierWorld, SimOptions};
 use feeddrive::urdf::{self, RapierHandles, UrdfOptions};
@@ -176,26 +178,8 @@ fn a_heavy_body_on_the_table_takes_part_in_its_dynamics_through_rapier_contact()
     let (x0, m, half) = (0.2, 30.0, 0.05);
     let (mut w, _h, mut drive) = world(x0, 4);
     w.params.friction_model = FrictionModel::Coulomb;
-    let stiff = SpringCoefficients {
-        natural_frequency: 1000.0,
-        damping_ratio: 1.0,
-    };
-    w.params.contact_softness = stiff;
-    w.params.static_contact_softness = stiff;
-    let block = w.bodies.insert(
-        RigidBodyBuilder::dynamic()
-            .translation(Vector::new(x0, 0.0, TOP + half))
-            .can_sleep(false)
-            .build(),
-    );
-    w.colliders.insert_with_parent(
-        ColliderBuilder::cuboid(half, half, half)
-            .density(m / (2.0 * half).powi(3))
-            .friction(0.8)
-            .build(),
-        block,
-        &mut w.bodies,
-    );
+    w.set_contact_stiffness(1000.0, 1.0);
+    let block = common::cube(&mut w, Vector3::new(x0, 0.0, TOP + half), half, m);
     let fs = 1.0 / DT;
     let settle = 2000;
     let ring = 3000;

@@ -3,6 +3,8 @@
 //! from the linear model (static stiffness) or Newton's laws.
 
 use feeddrive::linear::LinearSystem;
+mod common;
+use common::cube;
 use feeddrive::model::{samples, DriveModel, Effect, MassProperties, PayloadSpec};
 use feeddrive::sim::{FeedDrive, RapierWorld, SimError, SimOptions};
 use feeddrive::urdf::{self, UrdfOptions};
@@ -55,25 +57,6 @@ fn scene(model: &DriveModel, x0: f64, gravity: Vector3<f64>, opts: &SimOptions) 
         .attach_to_rapier(&h, &mut w.bodies, &mut w.impulse_joints)
         .unwrap();
     Scene { w, drive }
-}
-
-fn cube(w: &mut RapierWorld, centre: Vector3<f64>, half: f64, mass: f64) -> RigidBodyHandle {
-    let b = w.bodies.insert(
-        RigidBodyBuilder::dynamic()
-            .translation(Vector::new(centre.x, centre.y, centre.z))
-            .can_sleep(false)
-            .build(),
-    );
-    let vol = (2.0 * half).powi(3);
-    w.colliders.insert_with_parent(
-        ColliderBuilder::cuboid(half, half, half)
-            .density(mass / vol)
-            .friction(0.8)
-            .build(),
-        b,
-        &mut w.bodies,
-    );
-    b
 }
 
 /// One co-simulated step in the documented order: drive step, sync, pipeline, contacts.

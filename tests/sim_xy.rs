@@ -73,12 +73,7 @@ fn machine(filter_hz: f64) -> Machine {
     let mut w = RapierWorld::new(DT, 4);
     w.params.friction_model = FrictionModel::Coulomb;
     // a stiff contact (Rapier's default, 30 Hz with damping ratio 10, lets the block creep in)
-    let stiff = SpringCoefficients {
-        natural_frequency: 1000.0,
-        damping_ratio: 1.0,
-    };
-    w.params.contact_softness = stiff;
-    w.params.static_contact_softness = stiff;
+    w.set_contact_stiffness(1000.0, 1.0);
     let mut ins =
         |u: &UrdfDrive, pose: &Isometry3<f64>, x_t: f64| w.insert_drive(u, pose, x_t).unwrap();
     let hx = ins(&xu, &Isometry3::identity(), X0);

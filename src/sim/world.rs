@@ -80,6 +80,20 @@ impl RapierWorld {
         )
     }
 
+    /// A stiff contact regularisation: Rapier's contact and static-contact springs at
+    /// `natural_frequency_hz` with damping ratio `damping_ratio` (both contact kinds). Rapier's
+    /// default (30 Hz, damping ratio 10) is made for games at 60 Hz steps and lets a body
+    /// resting on a table creep into it (85 µm in 1.5 s measured for a 10 kg workpiece); at
+    /// 1 kHz with damping ratio 1 it settles at `g/ω²` = 0.25 µm.
+    pub fn set_contact_stiffness(&mut self, natural_frequency_hz: f64, damping_ratio: f64) {
+        let spring = SpringCoefficients {
+            natural_frequency: natural_frequency_hz,
+            damping_ratio,
+        };
+        self.params.contact_softness = spring;
+        self.params.static_contact_softness = spring;
+    }
+
     /// One pipeline step.
     pub fn step(&mut self) {
         self.pipeline.step(
