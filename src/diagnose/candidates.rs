@@ -26,6 +26,9 @@ pub struct Param {
     pub lo: f64,
     /// Upper bound.
     pub hi: f64,
+    /// The range a fitted value must lie in to count as an explanation (a recalibration by a
+    /// factor no datasheet tolerance allows is a stand-in for a missing effect).
+    pub plausible: (f64, f64),
     /// Search scale.
     pub scale: Scale,
 }
@@ -65,6 +68,19 @@ pub enum Parameter {
 }
 
 impl Parameter {
+    /// The factor range a recalibration of this parameter may plausibly need: ±30 % for
+    /// the stiffnesses of bearings, nut, coupling and guideways (catalogue values and
+    /// mounting), ±10 % for the table's mass (weighed or from CAD), −15/+18 % for the motor
+    /// inertia (catalogue, plus hubs), ±5 % for the screw's modulus (steel).
+    #[must_use]
+    pub fn plausible(self) -> (f64, f64) {
+        match self {
+            Parameter::TableMass => (1.0 / 1.1, 1.1),
+            Parameter::MotorInertia => (0.85, 1.0 / 0.85),
+            Parameter::ScrewModulus => (0.95, 1.05),
+            _ => (1.0 / 1.3, 1.3),
+        }
+    }
     /// Every parameter.
     pub const ALL: [Parameter; 10] = [
         Parameter::NutStiffness,
@@ -158,6 +174,7 @@ pub fn candidates(baseline: &DriveModel) -> Vec<Candidate> {
         name: format!("{name} factor"),
         lo: 0.25,
         hi: 4.0,
+        plausible: (0.25, 4.0),
         scale: Scale::Log,
     };
     for e in Effect::ALL {
@@ -165,22 +182,37 @@ pub fn candidates(baseline: &DriveModel) -> Vec<Candidate> {
             continue;
         }
         let p = match e {
-            Effect::PayloadMass => Param {
-                name: "payload mass [kg]".into(),
-                lo: 0.01 * baseline.table.mass.mass,
-                hi: 10.0 * baseline.table.mass.mass,
-                scale: Scale::Log,
-            },
-            Effect::NutPreload => Param {
-                name: "preload per nut [N]".into(),
-                lo: 0.02 * reference_preload(baseline),
-                hi: 8.0 * reference_preload(baseline),
-                scale: Scale::Log,
-            },
+            Effect::PayloadMass => {
+                let (lo, hi) = (
+                    0.01 * baseline.table.mass.mass,
+                    10.0 * baseline.table.mass.mass,
+                );
+                Param {
+                    name: "payload mass [kg]".into(),
+                    lo,
+                    hi,
+                    plausible: (lo, hi),
+                    scale: Scale::Log,
+                }
+            }
+            Effect::NutPreload => {
+                let (lo, hi) = (
+                    0.02 * reference_preload(baseline),
+                    8.0 * reference_preload(baseline),
+                );
+                Param {
+                    name: "preload per nut [N]".into(),
+                    lo,
+                    hi,
+                    plausible: (lo, hi),
+                    scale: Scale::Log,
+                }
+            }
             Effect::ThrustTorque => Param {
                 name: "thrust-torque coefficient [m]".into(),
                 lo: -0.02,
                 hi: 0.02,
+                plausible: (-0.02, 0.02),
                 scale: Scale::Linear,
             },
             Effect::CouplingCompliance => factor("coupling stiffness"),
@@ -201,7 +233,10 @@ pub fn candidates(baseline: &DriveModel) -> Vec<Candidate> {
             out.push(Candidate {
                 id: format!("parameter:{}", p.name()),
                 knob: Knob::Recalibrate(p),
-                params: vec![factor(p.name())],
+                params: vec![Param {
+                    plausible: p.plausible(),
+                    ..factor(p.name())
+                }],
             });
         }
     }

@@ -199,6 +199,7 @@ mod tests {
             name: "x".into(),
             lo: 0.1,
             hi: 10.0,
+            plausible: (0.1, 10.0),
             scale: Scale::Log,
         }];
         let t: Vec<f64> = (1..=5).map(f64::from).collect();
@@ -227,6 +228,7 @@ mod tests {
             name: "x".into(),
             lo: 0.0,
             hi: 1.0,
+            plausible: (0.0, 1.0),
             scale: Scale::Linear,
         }];
         let res = fit(&p, 5, |x| Some(DVector::from_element(1, x[0] - 3.0))).unwrap();

@@ -26,16 +26,18 @@ pub mod features;
 pub mod fit;
 pub mod levels;
 pub mod measured;
+pub mod nuisance;
 pub mod pairing;
 pub mod report;
 pub mod synth;
 pub mod time_domain;
+pub mod trials;
 
 use crate::linear::{LinearDrive, LinearError, LinearOptions};
 use crate::model::DriveModel;
 use candidates::{apply, Candidate, NONLINEAR};
 use features::{default_channels, model_modes, ChannelPair, MeasuredModes, ModelMode};
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -91,10 +93,15 @@ impl DiagnoseError {
 /// Settings of the statistics (defaults stated in the module docs).
 #[derive(Debug, Clone, Serialize)]
 pub struct DiagnoseOptions {
-    /// Relative frequency tolerance of the model for parameters known to a few percent
-    /// (default 0.012: ±3 % uniform scatter of a stiffness and a mass moves a frequency by
-    /// `½·√2·3 %/√3 ≈ 1.2 %`).
+    /// Independent relative frequency tolerance of the model per mode, for what the
+    /// correlated parameter scatter does not cover: the reduction's error, the linearisation
+    /// of the scatter (default 0.003).
     pub model_tolerance: f64,
+    /// Half-width of the uniform scatter of every parameter nobody measured (stiffnesses,
+    /// masses), the same offset at every position: enters the features' covariance through
+    /// the model's sensitivities ([`nuisance`]; default 0.03, i.e. ±3 %). 0 switches the
+    /// correlated model off (then `model_tolerance` alone, independent per mode).
+    pub parameter_scatter: f64,
     /// Relative frequency uncertainty of measured modes that do not state one (a published
     /// modal table; default 0.005).
     pub default_freq_sigma: f64,
@@ -114,10 +121,24 @@ pub struct DiagnoseOptions {
     pub time_domain: time_domain::CheckOptions,
 }
 
+impl DiagnoseOptions {
+    /// A typical frequency tolerance of one mode, independent part and scatter together:
+    /// `√(model_tolerance² + 2·(½·a/√3)²)` (a frequency moves by about half the relative
+    /// change of a stiffness or a mass, two of which matter per mode): 1.3 % at the defaults.
+    /// Used where one number per mode is needed (the time-domain check, the separating
+    /// measurement), not in the χ² (which uses the correlated covariance).
+    #[must_use]
+    pub fn per_mode_tolerance(&self) -> f64 {
+        let s = 0.5 * nuisance::uniform_sd(self.parameter_scatter);
+        (self.model_tolerance.powi(2) + 2.0 * s * s).sqrt()
+    }
+}
+
 impl Default for DiagnoseOptions {
     fn default() -> Self {
         DiagnoseOptions {
-            model_tolerance: 0.012,
+            model_tolerance: 0.003,
+            parameter_scatter: 0.03,
             default_freq_sigma: 0.005,
             significance: 0.99,
             min_bic_gain: 10.0,
@@ -161,6 +182,10 @@ pub struct CandidateScore {
     pub sigma: BTreeMap<String, f64>,
     /// A parameter ended on its bound (the candidate wanted more than allowed).
     pub at_bound: bool,
+    /// Every fitted value inside its plausible range and none on a bound: only plausible
+    /// candidates can be named (an implausible recalibration is a stand-in, not an
+    /// explanation).
+    pub plausible: bool,
     /// Greedy step (0: first effect).
     pub step: usize,
     /// Prediction test: mean χ² per feature on each position left out of the fit (fit on the
@@ -249,6 +274,9 @@ pub struct Diagnosis {
     pub effects: Vec<String>,
     /// Candidates as good as the best (ambiguous verdict).
     pub ambiguous_with: Vec<String>,
+    /// With an `unexplained` verdict: the candidate that fitted best although implausible
+    /// (outside its plausible range), with its values — the best partial explanation.
+    pub partial: Option<String>,
     /// Which extra measurement would separate ambiguous candidates.
     pub separating_measurement: Option<String>,
     /// What the gap measures.
@@ -363,8 +391,11 @@ struct Problem<'a> {
     per_position: Vec<Vec<&'a features::MeasuredMode>>,
     /// Per position and measured mode, the baseline partner's shares.
     references: Vec<Vec<Option<BTreeMap<String, f64>>>>,
-    /// Per position and measured mode, σ (relative).
+    /// Per position and measured mode, the independent σ (relative).
     sigma: Vec<Vec<f64>>,
+    /// The features' covariance with the correlated parameter scatter ([`nuisance`]); None:
+    /// independent σ only.
+    cov: Option<nuisance::Covariance>,
     lin0: LinearDrive,
 }
 
@@ -372,7 +403,10 @@ struct Problem<'a> {
 struct Evaluation {
     modes: Vec<Vec<ModelMode>>,
     pairs: Vec<Vec<Option<usize>>>,
+    /// Whitened residuals (χ² = their squared norm).
     residuals: DVector<f64>,
+    /// Log frequency errors `ln(f_model/f_meas)` (unpaired: `ln 1.25`), per feature.
+    raw: DVector<f64>,
 }
 
 impl Problem<'_> {
@@ -391,22 +425,90 @@ impl Problem<'_> {
         let xs: Vec<f64> = idx.iter().map(|&i| self.positions[i]).collect();
         let modes = model_modes(&lin, &xs, &self.channels, self.band)?;
         let mut pairs = Vec::new();
-        let mut r = Vec::new();
+        let mut raw = Vec::new();
+        let mut sig = Vec::new();
+        let mut features = Vec::new();
         for (k, &p) in idx.iter().enumerate() {
             let pr = pairing::pair(&self.per_position[p], &modes[k], &self.references[p]);
+            let offset: usize = self.per_position[..p].iter().map(Vec::len).sum();
             for (i, m) in self.per_position[p].iter().enumerate() {
-                let rel = pr[i].map_or(pairing::MAX_DISTANCE.ln_1p(), |j| {
+                raw.push(pr[i].map_or(pairing::MAX_DISTANCE.ln_1p(), |j| {
                     (modes[k][j].freq_hz / m.freq_hz).ln()
-                });
-                r.push(rel / self.sigma[p][i]);
+                }));
+                sig.push(self.sigma[p][i]);
+                features.push(offset + i);
             }
             pairs.push(pr);
         }
+        let raw = DVector::from_vec(raw);
+        let residuals = match &self.cov {
+            Some(c) if only.is_none() => c.whiten(&raw),
+            Some(c) => c.subset(&features).map_or_else(
+                || DVector::from_element(raw.len(), f64::NAN),
+                |s| s.whiten(&raw),
+            ),
+            None => DVector::from_fn(raw.len(), |i, _| raw[i] / sig[i]),
+        };
         Ok(Evaluation {
             modes,
             pairs,
-            residuals: DVector::from_vec(r),
+            residuals,
+            raw,
         })
+    }
+
+    /// Marginal σ of feature `k` (all positions): `√C_kk`, or the independent σ.
+    fn marginal_sd(&self, k: usize) -> f64 {
+        if let Some(c) = &self.cov {
+            return c.sd(k);
+        }
+        self.sigma.iter().flatten().nth(k).copied().unwrap_or(1.0)
+    }
+
+    /// The correlated covariance ([`nuisance`]): sensitivities of the features to each
+    /// parameter that acts in `baseline`, by a forward difference of 1 % at the baseline's
+    /// pairing. A sensitivity beyond ±1 (a 1 % change moving a frequency by more than 1 %)
+    /// is a change of partner, not a slope, and is dropped.
+    fn correlated(
+        &self,
+        baseline: &DriveModel,
+        e0: &Evaluation,
+        scatter: f64,
+    ) -> Option<nuisance::Covariance> {
+        if scatter <= 0.0 {
+            return None;
+        }
+        let params: Vec<candidates::Parameter> = candidates::Parameter::ALL
+            .into_iter()
+            .filter(|p| p.acts_in(baseline))
+            .collect();
+        let h = 0.01f64;
+        let cols: Vec<Option<DVector<f64>>> = params
+            .par_iter()
+            .map(|&p| {
+                let c = Candidate {
+                    id: String::new(),
+                    knob: candidates::Knob::Recalibrate(p),
+                    params: vec![],
+                };
+                let e = self.evaluate(&apply(baseline, &c, &[1.0 + h])).ok()?;
+                Some(DVector::from_fn(e.raw.len(), |i, _| {
+                    let same = e.raw[i] != pairing::MAX_DISTANCE.ln_1p()
+                        && e0.raw[i] != pairing::MAX_DISTANCE.ln_1p();
+                    let s = (e.raw[i] - e0.raw[i]) / h.ln_1p();
+                    if same && s.abs() <= 1.0 {
+                        s
+                    } else {
+                        0.0
+                    }
+                }))
+            })
+            .collect();
+        let n = e0.raw.len();
+        let cols: Vec<DVector<f64>> = cols.into_iter().flatten().collect();
+        let s = DMatrix::from_fn(n, cols.len(), |i, j| cols[j][i]);
+        let indep: Vec<f64> = self.sigma.iter().flatten().copied().collect();
+        nuisance::Covariance::new(&indep, &s, nuisance::uniform_sd(scatter))
     }
 
     fn evaluate(&self, model: &DriveModel) -> Result<Evaluation, DiagnoseError> {
@@ -438,6 +540,66 @@ struct Fitted {
     chi2: f64,
     residuals: DVector<f64>,
     at_bound: bool,
+}
+
+impl Fitted {
+    /// Every value inside its parameter's plausible range, none on a bound.
+    fn plausible(&self) -> bool {
+        !self.at_bound
+            && self
+                .cand
+                .params
+                .iter()
+                .zip(&self.values)
+                .all(|(p, v)| (p.plausible.0..=p.plausible.1).contains(v))
+    }
+    /// `name = value (plausible lo…hi)` for each parameter.
+    fn describe_values(&self) -> String {
+        self.cand
+            .params
+            .iter()
+            .zip(&self.values)
+            .map(|(p, v)| {
+                format!(
+                    "{} = {} (plausible {}…{}{})",
+                    p.name,
+                    fmt_sig(*v),
+                    fmt_sig(p.plausible.0),
+                    fmt_sig(p.plausible.1),
+                    if self.at_bound {
+                        "; on the search bound"
+                    } else {
+                        ""
+                    }
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+    /// `id (values)`.
+    fn describe(&self) -> String {
+        format!("{} ({})", self.cand.id, self.describe_values())
+    }
+}
+
+/// A value with four significant digits, without float noise (`0.35`, not
+/// `0.35000000000000003`).
+#[must_use]
+pub fn fmt_sig(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = 4 - 1 - v.abs().log10().floor() as i32;
+    if (0..=8).contains(&digits) {
+        let s = format!("{v:.*}", usize::try_from(digits).unwrap_or(0));
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{v:.3e}")
+    }
 }
 
 fn fit_candidate(
@@ -543,6 +705,7 @@ pub fn diagnose(
         references: per_position.iter().map(|v| vec![None; v.len()]).collect(),
         per_position,
         sigma,
+        cov: None,
         lin0,
     };
     // baseline pairing by frequency and channel visibility; then track by shape
@@ -558,6 +721,8 @@ pub fn diagnose(
         })
         .collect();
     let e0 = prob.evaluate(baseline)?;
+    prob.cov = prob.correlated(baseline, &e0, opts.parameter_scatter);
+    let e0 = prob.evaluate(baseline)?;
     let n = prob.n();
     let chi2_0 = e0.residuals.norm_squared();
     let threshold = chi2_quantile(opts.significance, n);
@@ -571,6 +736,7 @@ pub fn diagnose(
     let mut ambiguous_with = Vec::new();
     let mut ambiguous_best: Option<(Fitted, Fitted)> = None;
     let mut evidence = Vec::new();
+    let mut partial: Option<String> = None;
     if chi2_0 > threshold {
         for step in 0..opts.max_effects {
             let used: Vec<String> = added.iter().map(|f| f.cand.id.clone()).collect();
@@ -587,6 +753,31 @@ pub fn diagnose(
             }
             let bic = |f: &Fitted| f.chi2 + f.cand.params.len() as f64 * ln_n;
             fitted.sort_by(|a, b| bic(a).total_cmp(&bic(b)).then(a.cand.id.cmp(&b.cand.id)));
+            // a fit outside its plausible range (or on a bound) is not an explanation: the
+            // plausible ones decide, in BIC order; the best implausible one is reported
+            let (mut ok, implausible): (Vec<Fitted>, Vec<Fitted>) =
+                fitted.into_iter().partition(Fitted::plausible);
+            if let Some(f) = implausible.first() {
+                if ok
+                    .first()
+                    .is_none_or(|b| bic(f) < bic(b) - opts.min_bic_gain)
+                {
+                    partial.get_or_insert_with(|| f.describe());
+                    evidence.push(format!(
+                        "step {step}: the best fit `{}` needs {}: outside the plausible range, so not an explanation{}",
+                        f.cand.id,
+                        f.describe_values(),
+                        ok.first().map_or(String::new(), |b| format!(
+                            "; the best plausible candidate `{}` is worse by {:.1} in BIC",
+                            b.cand.id,
+                            bic(b) - bic(f)
+                        ))
+                    ));
+                }
+            }
+            let n_ok = ok.len();
+            ok.extend(implausible);
+            let fitted = ok;
             let best_dr = &fitted[0].residuals - &r_current;
             let excess = (chi2_current - n as f64).max(1e-12);
             // prediction on held-out positions for the two best of the first step
@@ -636,6 +827,7 @@ pub fn diagnose(
                         .map(|(p, v)| (p.name.clone(), *v))
                         .collect(),
                     at_bound: f.at_bound,
+                    plausible: f.plausible(),
                     step,
                     held_out_chi2_per_feature: held.get(&f.cand.id).copied(),
                     parallel_to_best: cosine(&dr, &best_dr),
@@ -643,6 +835,9 @@ pub fn diagnose(
             }
             let b0 = bic(&fitted[0]);
             let gain = chi2_current - b0;
+            if n_ok == 0 {
+                break;
+            }
             if gain < opts.min_bic_gain {
                 evidence.push(format!(
                     "step {step}: the best candidate `{}` lowers the BIC by only {gain:.1} (< {}): not added",
@@ -650,7 +845,7 @@ pub fn diagnose(
                 ));
                 break;
             }
-            let rivals: Vec<&Fitted> = fitted[1..]
+            let rivals: Vec<&Fitted> = fitted[1..n_ok]
                 .iter()
                 .filter(|f| bic(f) - b0 < opts.ambiguity_bic)
                 .collect();
@@ -905,6 +1100,11 @@ pub fn diagnose(
         effect,
         effects,
         ambiguous_with,
+        partial: if verdict == Verdict::Unexplained {
+            partial
+        } else {
+            None
+        },
         separating_measurement,
         gap_metric: "rms relative frequency error over the measured modes (model/measured − 1; a mode without a partner counts as 25 %)".into(),
         gap_before,
@@ -952,8 +1152,8 @@ fn findings(prob: &Problem<'_>, e0: &Evaluation, e1: &Evaluation) -> Vec<Finding
                 updated_hz: a.map(|x| x.freq_hz),
                 rel_error_before: b.map(|x| x.freq_hz / m.freq_hz - 1.0),
                 rel_error_after: a.map(|x| x.freq_hz / m.freq_hz - 1.0),
-                sigma_before: e0.residuals[k],
-                sigma_after: e1.residuals[k],
+                sigma_before: e0.raw[k] / prob.marginal_sd(k),
+                sigma_after: e1.raw[k] / prob.marginal_sd(k),
                 measured_damping: m.damping_ratio,
                 model_damping: b.map(|x| x.damping_ratio),
                 dominant: b.map(|x| x.dominant.clone()),
@@ -1072,7 +1272,7 @@ fn separating(
                 })
                 .map(|(j, _)| j);
             if let Some(j) = j {
-                let d = (vb[j].freq_hz / m.freq_hz).ln().abs() / opts.model_tolerance;
+                let d = (vb[j].freq_hz / m.freq_hz).ln().abs() / opts.per_mode_tolerance();
                 if d > best.0 {
                     best = (d, p, i, j);
                 }

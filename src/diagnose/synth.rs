@@ -1,22 +1,30 @@
 //! "Measured" data with a hidden effect, for testing the diagnosis: a model with chosen
-//! effects switched on (or parameters changed) at chosen magnitudes, plus measurement
-//! realism — a small random scatter of every other parameter, frequency noise, a limited
-//! band and only the modes that show in the measured channels. Nothing but the data goes
-//! to `diagnose`.
+//! effects switched on (or parameters changed) at chosen magnitudes, plus what real modal
+//! tests carry (DESIGN.md, "What measured data look like"): a random scatter of every
+//! parameter (the same offset at every position), flat modal damping (optional), relative
+//! noise of each FRF line **and an absolute noise floor per FRF** (a fraction of that FRF's
+//! maximum: sensor noise, quantisation, leakage), a limited band, and — for a modal table —
+//! only the modes that stand out of that floor in some measured channel. Nothing but the
+//! data goes to `diagnose`.
+//!
+//! Decoys (effects the baseline lacks and the truth lacks too) are made by switching the
+//! effect off in the model given here *and* in the baseline given to `diagnose`.
 
 use super::candidates::{apply, candidates, Candidate, Parameter};
-use super::features::{default_channels, modes_of, ChannelPair, MeasuredMode, MeasuredModes};
+use super::features::{default_channels, pair_key, ChannelPair, MeasuredMode, MeasuredModes};
 use super::DiagnoseError;
 use crate::excite::SplitMix64;
-use crate::linear::LinearError;
+use crate::linear::{Channel, LinearDrive, LinearError, LinearOptions, LinearSystem};
 use crate::model::DriveModel;
+use num_complex::Complex64;
 use std::collections::BTreeMap;
 
 /// What to hide in the data and how realistic to make them.
 #[derive(Debug, Clone)]
 pub struct SynthSpec {
     /// Hidden changes: a candidate id (`payload-mass`, `parameter:nut.ball_stiffness`, …) and
-    /// its value (the candidate's parameter: a mass, preload, coefficient or factor).
+    /// its value (the candidate's parameter: a mass, preload, coefficient or factor). An
+    /// effect the model already has is set to the value (its knob applied on top).
     pub hidden: Vec<(String, f64)>,
     /// Table positions \[m\].
     pub positions: Vec<f64>,
@@ -26,10 +34,20 @@ pub struct SynthSpec {
     pub band_hz: (f64, f64),
     /// Relative scatter of every parameter (uniform in ±`perturb`, default 0.03).
     pub perturb: f64,
-    /// Relative standard deviation of the frequency noise (default 0.005).
+    /// Relative standard deviation of the frequency noise of a modal table (default 0.005).
     pub freq_noise: f64,
-    /// A mode is listed where its relative peak reaches this in a channel (default 0.05).
+    /// A mode is listed in a modal table where its own term reaches this fraction of the
+    /// whole FRF at its resonance in a channel (default 0.05).
     pub visibility: f64,
+    /// Absolute noise floor of each FRF: standard deviation of complex Gaussian noise as a
+    /// fraction of that FRF's largest magnitude in the band (default 0.002, i.e. 0.2 %).
+    pub floor: f64,
+    /// A mode is listed in a modal table only where its peak stands at least this many times
+    /// above the floor in some channel (default 4).
+    pub floor_factor: f64,
+    /// Flat modal damping ratio of every elastic mode (`None`: the model's element dampers;
+    /// default `None`).
+    pub modal_damping: Option<f64>,
     /// Random seed.
     pub seed: u64,
 }
@@ -44,31 +62,42 @@ impl Default for SynthSpec {
             perturb: 0.03,
             freq_noise: 0.005,
             visibility: 0.05,
+            floor: 0.002,
+            floor_factor: 4.0,
+            modal_damping: None,
             seed: 1,
         }
     }
 }
 
-/// Look up a candidate of `model` by id (the same knobs `diagnose` fits).
+/// Look up a candidate of `model` by id (the same knobs `diagnose` fits). An effect that
+/// `model` already has is found too (its knob scales the model's own values).
 pub fn knob(model: &DriveModel, id: &str) -> Result<Candidate, DiagnoseError> {
-    candidates(model)
+    if let Some(c) = candidates(model).into_iter().find(|c| c.id == id) {
+        return Ok(c);
+    }
+    if let Some(e) = crate::model::Effect::ALL
         .into_iter()
-        .find(|c| c.id == id)
-        .ok_or_else(|| DiagnoseError::UnknownCandidate {
-            id: id.to_string(),
-            expected: candidates(model)
-                .iter()
-                .map(|c| c.id.clone())
-                .collect::<Vec<_>>()
-                .join(", "),
-        })
+        .find(|e| e.id() == id && model.has(*e))
+    {
+        let mut without = model.clone();
+        without.effects.disable(e);
+        if let Some(c) = candidates(&without).into_iter().find(|c| c.id == id) {
+            return Ok(c);
+        }
+    }
+    Err(DiagnoseError::UnknownCandidate {
+        id: id.to_string(),
+        expected: candidates(model)
+            .iter()
+            .map(|c| c.id.clone())
+            .collect::<Vec<_>>()
+            .join(", "),
+    })
 }
 
-/// The true model (scattered, with the hidden changes) and its measured modes.
-pub fn synthesize(
-    model: &DriveModel,
-    spec: &SynthSpec,
-) -> Result<(DriveModel, MeasuredModes), DiagnoseError> {
+/// The true model: every parameter scattered by ±`spec.perturb`, then the hidden changes.
+pub fn truth_model(model: &DriveModel, spec: &SynthSpec) -> Result<DriveModel, DiagnoseError> {
     let mut rng = SplitMix64::new(spec.seed);
     let mut truth = model.clone();
     // scatter every parameter the diagnosis could recalibrate (also those it will not name)
@@ -85,7 +114,44 @@ pub fn synthesize(
         let c = knob(&truth, id)?;
         truth = apply(&truth, &c, &[*v]);
     }
-    let modes = modes_of(&truth, &spec.positions, &spec.channels, spec.band_hz)?;
+    Ok(truth)
+}
+
+/// The linear system of `lin` at `x`, with `spec`'s flat modal damping if set.
+fn system_at(lin: &LinearDrive, x: f64, spec: &SynthSpec) -> Result<LinearSystem, LinearError> {
+    let sys = lin.at(x)?;
+    match spec.modal_damping {
+        Some(z) => sys.with_flat_modal_damping(z),
+        None => Ok(sys),
+    }
+}
+
+fn parse_pair((i, o): &ChannelPair) -> Result<(Channel, Channel), LinearError> {
+    Ok((Channel::parse(i)?, Channel::parse(o)?))
+}
+
+/// The lines `from, from + df, …` of a band (at least two).
+fn band_lines(band: (f64, f64), df: f64) -> Vec<f64> {
+    let n = (((band.1 - band.0) / df).floor() as usize + 1).max(2);
+    (0..n).map(|i| band.0 + df * i as f64).collect()
+}
+
+/// The true model (scattered, with the hidden changes) and its measured modes: per position
+/// the modes in the band that are visible in a channel (their own term ≥ `spec.visibility`
+/// of the FRF at their resonance) **and** stand ≥ `spec.floor_factor` × the floor above it
+/// there, each frequency with relative Gaussian noise `spec.freq_noise`.
+pub fn synthesize(
+    model: &DriveModel,
+    spec: &SynthSpec,
+) -> Result<(DriveModel, MeasuredModes), DiagnoseError> {
+    let truth = truth_model(model, spec)?;
+    // the frequency noise draws from the scatter's stream, after it (as before the floor)
+    let mut rng = SplitMix64::new(spec.seed);
+    for _ in Parameter::ALL {
+        rng.next_f64();
+    }
+    let lin = LinearDrive::new(&truth, &LinearOptions::default())?;
+    let coarse = band_lines(spec.band_hz, (spec.band_hz.1 - spec.band_hz.0) / 2000.0);
     let mut out = MeasuredModes {
         modes: vec![],
         channels: vec![],
@@ -93,13 +159,38 @@ pub fn synthesize(
         frfs: vec![],
         frf_levels: vec![],
     };
-    for (x, ms) in spec.positions.iter().zip(modes) {
-        let listed = ms.iter().filter(|m| {
-            m.freq_hz >= spec.band_hz.0 && m.freq_hz <= spec.band_hz.1 && m.visible(spec.visibility)
-        });
-        for (k, m) in listed.enumerate() {
+    for &x in &spec.positions {
+        let sys = system_at(&lin, x, spec)?;
+        let a = sys.modes_below(spec.band_hz.1 * 1.3)?;
+        let mut listed = vec![false; a.modes.len()];
+        let mut vis = vec![BTreeMap::new(); a.modes.len()];
+        for pair in &spec.channels {
+            let (ci, co) = parse_pair(pair)?;
+            let v = sys.mode_visibility(&a, &ci, &co)?;
+            let peaks = sys.mode_peaks(&a, &ci, &co)?;
+            let hmax = sys
+                .frf(&a, &ci, &co, &coarse)?
+                .iter()
+                .map(|h| h.norm())
+                .fold(0.0, f64::max);
+            for k in 0..a.modes.len() {
+                let above_floor =
+                    spec.floor <= 0.0 || peaks[k] >= spec.floor_factor * spec.floor * hmax;
+                if v[k] >= spec.visibility && above_floor {
+                    listed[k] = true;
+                }
+                vis[k].insert(pair_key(pair), v[k]);
+            }
+        }
+        let in_band = |f: f64| f >= spec.band_hz.0 && f <= spec.band_hz.1;
+        let kept = a
+            .modes
+            .iter()
+            .zip(&listed)
+            .filter(|(m, l)| **l && in_band(m.freq_hz));
+        for (k, (m, _)) in kept.enumerate() {
             out.modes.push(MeasuredMode {
-                position_m: *x,
+                position_m: x,
                 mode: k + 1,
                 freq_hz: m.freq_hz * (1.0 + spec.freq_noise * rng.next_gaussian()),
                 damping_ratio: Some(m.damping_ratio),
@@ -113,57 +204,74 @@ pub fn synthesize(
 }
 
 /// Measured FRFs instead of modes: the true model's FRFs on `spec.channels` at
-/// `spec.positions` on lines `from_hz, from_hz + df_hz, …, to_hz` (`spec.band_hz`), each line
-/// with complex Gaussian noise of relative standard deviation `frf_noise` (of `|H|`).
+/// `spec.positions` on lines `from_hz, from_hz + df_hz, …, to_hz` (`spec.band_hz`; with
+/// `spec.modal_damping`, flat modal damping), each line with complex Gaussian noise of
+/// relative standard deviation `frf_noise` (of `|H|`) plus the absolute floor
+/// `spec.floor · max|H|` of that FRF.
 pub fn synthesize_frf(
     model: &DriveModel,
     spec: &SynthSpec,
     df_hz: f64,
     frf_noise: f64,
 ) -> Result<(DriveModel, Vec<crate::report::FrfRow>), DiagnoseError> {
-    let (truth, _) = synthesize(model, spec)?;
+    let truth = truth_model(model, spec)?;
     let mut rng = SplitMix64::new(spec.seed ^ 0x9e37_79b9_7f4a_7c15);
-    let n = ((spec.band_hz.1 - spec.band_hz.0) / df_hz).floor() as usize + 1;
-    let freqs: Vec<f64> = (0..n).map(|i| spec.band_hz.0 + df_hz * i as f64).collect();
-    let lin = crate::linear::LinearDrive::new(&truth, &crate::linear::LinearOptions::default())?;
+    let freqs = band_lines(spec.band_hz, df_hz);
+    let lin = LinearDrive::new(&truth, &LinearOptions::default())?;
     let mut rows = Vec::new();
     for &x in &spec.positions {
-        let sys = lin.at(x)?;
+        let sys = system_at(&lin, x, spec)?;
         let a = sys.modes_below(spec.band_hz.1 * 2.0)?;
-        for (i, o) in &spec.channels {
-            let (ci, co) = (
-                crate::linear::Channel::parse(i).map_err(LinearError::from)?,
-                crate::linear::Channel::parse(o).map_err(LinearError::from)?,
-            );
+        for pair in &spec.channels {
+            let (ci, co) = parse_pair(pair)?;
             let h = sys.frf(&a, &ci, &co, &freqs)?;
-            rows.extend(noisy_rows(x, (i, o), &freqs, &h, frf_noise, &mut rng));
+            let noise = Noise {
+                relative: frf_noise,
+                floor: spec.floor * h.iter().map(|h| h.norm()).fold(0.0, f64::max),
+            };
+            rows.extend(noisy_rows(
+                x,
+                (&pair.0, &pair.1),
+                &freqs,
+                &h,
+                noise,
+                &mut rng,
+            ));
         }
     }
     Ok((truth, rows))
 }
 
-/// FRF rows of channel pair `(input, output)` at `x` with complex Gaussian noise of relative
-/// standard deviation `frf_noise` (of `|H|`) on every line.
+/// Measurement noise of one FRF: relative (of `|H|` per line) and an absolute floor (the same
+/// standard deviation on every line), both complex Gaussian.
+#[derive(Debug, Clone, Copy)]
+struct Noise {
+    relative: f64,
+    floor: f64,
+}
+
+/// FRF rows of channel pair `(input, output)` at `x` with `noise` on every line.
 fn noisy_rows(
     x: f64,
     (input, output): (&str, &str),
     freqs: &[f64],
-    h: &[num_complex::Complex64],
-    frf_noise: f64,
+    h: &[Complex64],
+    noise: Noise,
     rng: &mut SplitMix64,
 ) -> Vec<crate::report::FrfRow> {
     freqs
         .iter()
         .zip(h)
         .map(|(f, h)| {
-            let s = frf_noise * h.norm() / std::f64::consts::SQRT_2;
+            let rel = noise.relative * h.norm() / std::f64::consts::SQRT_2;
+            let abs = noise.floor / std::f64::consts::SQRT_2;
             crate::report::FrfRow {
                 position_m: x,
                 input: input.to_string(),
                 output: output.to_string(),
                 freq_hz: *f,
-                re: h.re + s * rng.next_gaussian(),
-                im: h.im + s * rng.next_gaussian(),
+                re: h.re + rel * rng.next_gaussian() + abs * rng.next_gaussian(),
+                im: h.im + rel * rng.next_gaussian() + abs * rng.next_gaussian(),
             }
         })
         .collect()
@@ -187,7 +295,7 @@ pub fn synthesize_levels(
     test: &super::time_domain::CheckOptions,
 ) -> Result<(DriveModel, Vec<(crate::report::FrfRow, f64)>), DiagnoseError> {
     use rayon::prelude::*;
-    let (mut truth, _) = synthesize(model, spec)?;
+    let mut truth = truth_model(model, spec)?;
     for (e, v) in nonlinear {
         truth = super::time_domain::apply_nonlinear(&truth, *e, *v)?;
     }
@@ -218,7 +326,12 @@ pub fn synthesize_levels(
     let mut rng = SplitMix64::new(spec.seed ^ 0x5851_f42d_4c95_7f2d);
     let mut rows = Vec::new();
     for ((x, (i, o), l), est) in runs.iter().zip(results) {
-        let r = noisy_rows(*x, (i, o), &est.freq_hz, &est.h, frf_noise, &mut rng);
+        let floor = spec.floor * est.h.iter().map(|h| h.norm()).fold(0.0, f64::max);
+        let noise = Noise {
+            relative: frf_noise,
+            floor,
+        };
+        let r = noisy_rows(*x, (i, o), &est.freq_hz, &est.h, noise, &mut rng);
         rows.extend(r.into_iter().map(|r| (r, *l)));
     }
     Ok((truth, rows))

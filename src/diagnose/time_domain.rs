@@ -403,7 +403,7 @@ fn check_one(
         let pred = b.rel_shift.unwrap_or(0.0);
         let sig_shift = (measured_sigma.powi(2) + 2.0 * opts.sim_sigma.powi(2)).sqrt();
         let meas_sigma_f = measured_sigma / std::f64::consts::SQRT_2;
-        let sig_high = (meas_sigma_f.powi(2) + diag.model_tolerance.powi(2)).sqrt();
+        let sig_high = (meas_sigma_f.powi(2) + diag.per_mode_tolerance().powi(2)).sqrt();
         let high_err = b.freq_high_hz.map(|f| f / s.reference_freq_hz - 1.0);
         let shift_ok = (pred - target).abs() <= 3.0 * sig_shift;
         let high_ok = high_err.is_some_and(|e| e.abs() <= 3.0 * sig_high);

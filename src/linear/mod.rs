@@ -18,6 +18,7 @@ mod assembly;
 mod channels;
 mod elastic_lag;
 mod frf;
+mod modal_damping;
 mod modes;
 mod sweep;
 
