@@ -737,7 +737,12 @@ pub fn diagnose(
     let mut ambiguous_best: Option<(Fitted, Fitted)> = None;
     let mut evidence = Vec::new();
     let mut partial: Option<String> = None;
-    if chi2_0 > threshold {
+    let mut partial_bic = f64::INFINITY;
+    // the candidates are fitted even when the baseline's χ² is within its quantile: a
+    // one-parameter discrepancy (a 15 % soft nut) can hide in a χ²(n) test over many
+    // features, but not in the likelihood-ratio test of the BIC gain (Δχ² ≥ 10 + ln n for
+    // one parameter: p ≈ 2e-4 per candidate under the null)
+    {
         for step in 0..opts.max_effects {
             let used: Vec<String> = added.iter().map(|f| f.cand.id.clone()).collect();
             let cands: Vec<Candidate> = candidates::candidates(&current)
@@ -762,7 +767,10 @@ pub fn diagnose(
                     .first()
                     .is_none_or(|b| bic(f) < bic(b) - opts.min_bic_gain)
                 {
-                    partial.get_or_insert_with(|| f.describe());
+                    if partial.is_none() {
+                        partial = Some(f.describe());
+                        partial_bic = bic(f);
+                    }
                     evidence.push(format!(
                         "step {step}: the best fit `{}` needs {}: outside the plausible range, so not an explanation{}",
                         f.cand.id,
@@ -880,7 +888,7 @@ pub fn diagnose(
             let best = fitted.into_iter().next().expect("non-empty");
             let runner = scores
                 .iter()
-                .filter(|s| s.step == step && s.effect != best.cand.id)
+                .filter(|s| s.step == step && s.effect != best.cand.id && s.plausible)
                 .min_by(|a, b| a.score.total_cmp(&b.score));
             evidence.push(format!(
                 "step {step}: `{}` fitted {} lowers χ² from {:.1} to {:.1} (BIC gain {gain:.1}){}",
@@ -936,12 +944,14 @@ pub fn diagnose(
                 .collect();
             // each alternative for slot i, then the other effects refitted once on top of it
             let trial = |c: &Candidate| -> Option<(Fitted, Vec<Fitted>, DriveModel, f64)> {
-                let fi = fit_candidate(&prob, &rest, c, opts.grid, None, None)?;
+                let fi = fit_candidate(&prob, &rest, c, opts.grid, None, None)
+                    .filter(Fitted::plausible)?;
                 let mut m = apply(baseline, &fi.cand, &fi.values);
                 let mut refit = Vec::new();
                 let mut chi2 = fi.chi2;
                 for f in &others {
-                    let g = fit_candidate(&prob, &m, &f.cand, opts.grid, None, Some(&f.values))?;
+                    let g = fit_candidate(&prob, &m, &f.cand, opts.grid, None, Some(&f.values))
+                        .filter(Fitted::plausible)?;
                     m = apply(&m, &g.cand, &g.values);
                     chi2 = g.chi2;
                     refit.push(g);
@@ -981,8 +991,22 @@ pub fn diagnose(
     let e1 = prob.evaluate(&current)?;
     let chi2_after = e1.residuals.norm_squared();
     let removed = (chi2_0 - chi2_after) / (chi2_0 - n as f64).max(1e-12);
-    let (verdict, effect) = if chi2_0 <= threshold {
+    // an implausible single recalibration that fits far better than everything named is
+    // what the data say: the model's form is wrong there, the named effects are stand-ins
+    let bic_after =
+        chi2_after + added.iter().map(|f| f.cand.params.len()).sum::<usize>() as f64 * ln_n;
+    let outdone = !added.is_empty() && partial_bic < bic_after - opts.min_bic_gain;
+    if outdone {
+        evidence.push(format!(
+            "what was added leaves χ² {chi2_after:.1} (BIC {bic_after:.1}), while `{}` alone reaches BIC {partial_bic:.1}: an explanation outside the plausible ranges fits far better, so the gap is unexplained",
+            partial.as_deref().unwrap_or("?")
+        ));
+    }
+    let (verdict, effect) = if chi2_0 <= threshold && added.is_empty() && ambiguous_with.is_empty()
+    {
         (Verdict::None, "none".to_string())
+    } else if outdone {
+        (Verdict::Unexplained, "none".to_string())
     } else if !ambiguous_with.is_empty() && added.is_empty() {
         (Verdict::Ambiguous, ambiguous_with[0].clone())
     } else if !added.is_empty() && removed >= opts.explained_fraction {

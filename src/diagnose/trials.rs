@@ -62,6 +62,10 @@ pub struct Case {
     /// the features (a soft nut and a lightly preloaded nut have the same tangent
     /// stiffness, so no linear test tells them apart).
     pub ambiguous_ok: bool,
+    /// The strength is compared as `(fitted/true)^exponent` (1; ⅓ for a preload, whose
+    /// tangent stiffness goes with `F^{1/3}` (paper 001's Hertzian double nut), so that the
+    /// ±10 % applies to what the data see).
+    pub strength_exponent: f64,
 }
 
 /// The data a trial draws.
@@ -155,6 +159,11 @@ fn case(name: &str, size: Size, hidden: &[(&str, f64)], expect: Option<&str>) ->
         expect: expect.map(str::to_string),
         strength: hidden.first().map(|h| h.1).filter(|_| expect.is_some()),
         ambiguous_ok: size == Size::Marginal,
+        strength_exponent: if name == "nut-preload" {
+            1.0 / 3.0
+        } else {
+            1.0
+        },
     }
 }
 
@@ -212,7 +221,7 @@ pub fn standard_cases() -> Vec<Case> {
         case(
             "coupling-compliance",
             Marginal,
-            &[("coupling-compliance", 3.0)],
+            &[("coupling-compliance", 2.0)],
             Some("coupling-compliance"),
         ),
         case(
@@ -264,6 +273,7 @@ pub fn standard_cases() -> Vec<Case> {
             expect: None,
             strength: None,
             ambiguous_ok: false,
+            strength_exponent: 1.0,
         },
     ]
 }
@@ -343,7 +353,7 @@ fn judge(case: &Case, seed: u64, decoys: Vec<Effect>, d: &Diagnosis) -> Outcome 
     };
     let strength_ok = named_right
         && match (case.strength, fitted) {
-            (Some(t), Some(f)) => (f / t - 1.0).abs() <= 0.10,
+            (Some(t), Some(f)) => ((f / t).powf(case.strength_exponent) - 1.0).abs() <= 0.10,
             (None, _) => true,
             _ => false,
         };

@@ -1,0 +1,105 @@
+//! The diagnosis on data it was not tuned to (issue: "Diagnose on measurements as they
+//! come"): random draws of every hidden effect with an absolute noise floor, flat modal
+//! damping of 1.5 %, a ±2 % scatter of every parameter (the same at every position), decoys
+//! (an effect the baseline lacks and the truth lacks too), at 5 positions on 3 channel pairs.
+//! The truth is known by construction; the rates over many draws are in the README
+//! (`cargo run --release --example diagnose_rates`); here a few draws of each case, seeds
+//! not chosen.
+
+use feeddrive::diagnose::trials::{rate_table, run, standard_cases, Outcome, Size, TrialOptions};
+use feeddrive::model::samples::default_drive;
+
+fn draws(size_filter: &[Size], seeds: std::ops::Range<u64>) -> (Vec<Outcome>, String) {
+    let model = default_drive();
+    let cases: Vec<_> = standard_cases()
+        .into_iter()
+        .filter(|c| size_filter.contains(&c.size))
+        .collect();
+    let opts = TrialOptions::default();
+    let jobs: Vec<(usize, u64)> = (0..cases.len())
+        .flat_map(|i| seeds.clone().map(move |s| (i, s)))
+        .collect();
+    use rayon::prelude::*;
+    let outcomes: Vec<Outcome> = jobs
+        .par_iter()
+        .map(|&(i, s)| run(&model, &cases[i], s, &opts).expect("trial runs").0)
+        .collect();
+    let table = rate_table(&cases, &outcomes);
+    (outcomes, table)
+}
+
+/// Every clear effect of the vocabulary named right with its strength within ±10 % in each
+/// of 2 random draws; the recalibration case named or ambiguous with the truth listed.
+#[test]
+fn clear_effects_are_named_with_their_strength() {
+    let (o, table) = draws(&[Size::Clear], 1..3);
+    println!("{table}");
+    let wrong: Vec<&Outcome> = o.iter().filter(|o| !o.right).collect();
+    assert!(wrong.is_empty(), "{table}\n{wrong:#?}");
+}
+
+/// Null data: `none`; a flexible frame behind the thrust bearing (no effect of the
+/// vocabulary, its stiffness far outside a plausible recalibration): `unexplained`.
+#[test]
+fn null_is_none_and_out_of_vocabulary_is_unexplained() {
+    let (o, table) = draws(&[Size::Null, Size::OutOfVocabulary], 1..4);
+    println!("{table}");
+    assert!(o.iter().all(|o| o.right), "{table}\n{o:#?}");
+}
+
+/// The rates over many draws (`FEEDDRIVE_DRAWS`, default 10) of every case — what the
+/// README's table reports; `--ignored` since it takes minutes.
+#[test]
+#[ignore = "minutes: the README's rate table (cargo run --release --example diagnose_rates)"]
+fn rates_over_many_draws() {
+    let n: u64 = std::env::var("FEEDDRIVE_DRAWS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10);
+    let (_, table) = draws(
+        &[
+            Size::Clear,
+            Size::Marginal,
+            Size::Null,
+            Size::OutOfVocabulary,
+        ],
+        100..100 + n,
+    );
+    println!("{table}");
+}
+
+/// One draw of one case with the diagnosis' evidence printed (`FEEDDRIVE_CASE` = index into
+/// `standard_cases()`, `FEEDDRIVE_SEED`): for looking into a wrong answer.
+#[test]
+#[ignore = "a tool for looking into one draw"]
+fn one_draw() {
+    let env = |k: &str, d: u64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let cases = standard_cases();
+    let c = &cases[env("FEEDDRIVE_CASE", 0) as usize];
+    let (o, d) = run(
+        &default_drive(),
+        c,
+        env("FEEDDRIVE_SEED", 100),
+        &TrialOptions::default(),
+    )
+    .unwrap();
+    println!("{o:#?}");
+    for l in d.located.iter().chain(&d.evidence) {
+        println!("{l}");
+    }
+    for s in d.candidates.iter().filter(|s| s.step == 0).take(8) {
+        println!(
+            "{} chi2 {:.1} bic {:.1} plausible {} {:?}",
+            s.effect, s.chi2, s.score, s.plausible, s.params
+        );
+    }
+    println!(
+        "chi2 before {:.1} threshold {:.1} n {}",
+        d.chi2_before, d.chi2_threshold, d.features
+    );
+}
