@@ -15,11 +15,13 @@
 //! [`diagnose`] finds where the model and measured data disagree and names the missing effect.
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod coords;
 pub mod diagnose;
 pub mod elements;
 pub mod excite;
 pub mod identify;
+pub mod limits;
 pub mod linalg;
 pub mod linear;
 pub mod model;

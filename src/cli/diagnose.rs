@@ -1,0 +1,60 @@
+//! `feeddrive diagnose`: compare a model with measured data, name the missing effect, add it
+//! and write the report and the updated model into a directory.
+
+use super::common::{is_model_json, load_model, switch_off};
+use crate::diagnose;
+use crate::identify;
+use anyhow::{bail, Result};
+use std::path::PathBuf;
+
+/// Arguments of `feeddrive diagnose`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Drive file: URDF with a <feed_drive> extension, or a model JSON written by diagnose.
+    #[arg(long, default_value = "urdf/feed_drive.urdf")]
+    pub model: PathBuf,
+    /// Measured data: FRF CSV (modes are identified) or modal-table CSV; repeat for more
+    /// files. Positions and channels are read from the data.
+    #[arg(long, required = true)]
+    pub measured: Vec<PathBuf>,
+    /// Effects to switch off in the baseline, comma separated (e.g. payload-mass).
+    #[arg(long, value_delimiter = ',')]
+    pub without: Vec<String>,
+    /// Relative frequency tolerance of the model's unmeasured parameters.
+    #[arg(long, default_value_t = 0.012)]
+    pub model_tolerance: f64,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Run `feeddrive diagnose`.
+pub fn run(a: Args) -> Result<()> {
+    let model_tolerance = a.model_tolerance;
+    if !(model_tolerance.is_finite() && model_tolerance > 0.0) {
+        bail!("--model-tolerance {model_tolerance}: expected a finite fraction > 0");
+    }
+    let mut baseline = load_model(&a.model)?;
+    switch_off(&mut baseline, &a.without)?;
+    let t0 = std::time::Instant::now();
+    let data = diagnose::measured::load(&a.measured, &identify::IdentifyOptions::default())?;
+    let opts = diagnose::DiagnoseOptions {
+        model_tolerance,
+        ..Default::default()
+    };
+    let mut d = diagnose::diagnose(&baseline, &data, &opts)?;
+    let source = (!is_model_json(&a.model)).then_some(a.model.as_path());
+    diagnose::report::write(&mut d, &a.out, source)?;
+    println!(
+        "verdict: {:?}, effect: {}, gap {:.2} % -> {:.2} % ({} modes at {} positions, {:.1} s)",
+        d.verdict,
+        d.effect,
+        d.gap_before * 100.0,
+        d.gap_after * 100.0,
+        d.features,
+        data.positions().len(),
+        t0.elapsed().as_secs_f64()
+    );
+    eprintln!("wrote {}", a.out.display());
+    Ok(())
+}

@@ -1,0 +1,73 @@
+//! The `feeddrive` command line, one module per command: each parses its arguments,
+//! validates every path and value, calls the library and prints. `src/bin/feeddrive.rs` only
+//! calls [`main`].
+//!
+//! Exit codes: 0 success, 2 error (1 is reserved for "discrepancy found"). Errors are
+//! `anyhow` chains of the library's typed errors, printed as one line `error: …`.
+
+mod common;
+pub mod diagnose;
+pub mod frf;
+pub mod identify;
+pub mod modes;
+pub mod synth;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+pub use common::ModelArgs;
+
+/// The command line: `feeddrive <command> [options]`.
+#[derive(Parser)]
+#[command(
+    name = "feeddrive",
+    version,
+    about = "Virtual prototyping of ball-screw feed drives"
+)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub cmd: Cmd,
+}
+
+/// The commands.
+#[derive(Subcommand)]
+pub enum Cmd {
+    /// Natural frequencies, damping ratios and dominant motions at table positions.
+    Modes(modes::Args),
+    /// FRF between two channels at table positions, as CSV (and a Bode plot).
+    Frf(frf::Args),
+    /// Identify modes (frequency, damping, participation) from measured FRFs (LSCF with a
+    /// stabilisation diagram, LSFD residues, half-power and paper-000 damping cross-checks).
+    Identify(identify::Args),
+    /// Find where the model and measured data disagree, name the missing effect, add it and
+    /// show the gap shrink (writes diagnosis.json, report.md, frequencies.svg, Bode plots and
+    /// the updated model, updated_model.urdf and updated_model.json, into --out).
+    Diagnose(diagnose::Args),
+    /// Write synthetic "measured" data with hidden effects (for testing diagnose): FRFs or a
+    /// modal table of the model with the effects switched on, scattered parameters and noise.
+    Synth(synth::Args),
+}
+
+/// Run one parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.cmd {
+        Cmd::Modes(a) => modes::run(a),
+        Cmd::Frf(a) => frf::run(a),
+        Cmd::Identify(a) => identify::run(a),
+        Cmd::Diagnose(a) => diagnose::run(a),
+        Cmd::Synth(a) => synth::run(a),
+    }
+}
+
+/// The whole program: parse `std::env::args`, run, print an error and map it to exit code 2.
+#[must_use]
+pub fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
