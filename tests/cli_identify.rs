@@ -139,7 +139,7 @@ fn identify_bad_input_exits_2_with_a_located_message() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let e = String::from_utf8_lossy(&out.stderr);
-    assert!(e.contains("line 3") && e.contains("re"), "{e}");
+    assert!(e.contains("nan.csv:3:") && e.contains("re = `NaN`"), "{e}");
     // too few lines for the order
     let rows: String = (0..20)
         .map(|k| format!("0.1,a,b,{},1,0.5\n", 10 + k))

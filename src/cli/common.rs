@@ -1,10 +1,12 @@
-//! What several commands share: the model arguments, loading a model (URDF or JSON),
-//! switching effects off, building the linear drive at the requested positions.
+//! What several commands share: the model arguments, loading a model (URDF or JSON) with its
+//! warnings, switching effects off, checked positions and frequencies, the linear drive at
+//! the requested positions, and writing to standard output and error without panicking.
 
+use crate::limits::{self, FREQ_RANGE_HZ, MAX_POSITIONS};
 use crate::linear::{LinearDrive, LinearOptions, ScrewBasisKind};
 use crate::model::{DriveModel, Effect};
 use crate::urdf::{self, UrdfOptions};
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use std::path::{Path, PathBuf};
 
 /// The model, the table positions and the screw basis (`modes`, `frf`).
@@ -14,11 +16,47 @@ pub struct ModelArgs {
     #[arg(long, default_value = "urdf/feed_drive.urdf")]
     pub model: PathBuf,
     /// Table positions in mm, comma separated (default: the three positions of paper 000).
-    #[arg(long, value_delimiter = ',', default_value = "50,200,350")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "50,200,350",
+        allow_negative_numbers = true
+    )]
     pub positions_mm: Vec<f64>,
     /// Use the unreduced screw FE model (slow; a reference for the reduction).
     #[arg(long)]
     pub full: bool,
+}
+
+/// Standard output was closed by its reader (`feeddrive modes | head`): the program stops
+/// quietly, with exit code 0.
+#[derive(Debug)]
+pub(crate) struct StdoutClosed;
+
+impl std::fmt::Display for StdoutClosed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("standard output closed")
+    }
+}
+
+impl std::error::Error for StdoutClosed {}
+
+/// Print `text` to standard output: a closed pipe is [`StdoutClosed`], another failure an
+/// error that says so (never a panic, unlike `print!`).
+pub(crate) fn print(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(StdoutClosed.into()),
+        Err(e) => Err(anyhow!("cannot write to standard output: {e}")),
+    }
+}
+
+/// A line on standard error; if that fails there is nobody to tell.
+pub(crate) fn note(text: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "{text}");
 }
 
 /// Is `path` a model JSON (as `diagnose` writes it) rather than a URDF?
@@ -26,50 +64,128 @@ pub(crate) fn is_model_json(path: &Path) -> bool {
     path.extension().is_some_and(|e| e == "json")
 }
 
-/// A drive model from a URDF file or from a model JSON (as `diagnose` writes it).
+/// A drive model from a URDF file or from a model JSON (as `diagnose` writes it); its
+/// warnings (likely unit slips) go to standard error.
 pub(crate) fn load_model(path: &Path) -> Result<DriveModel> {
     if is_model_json(path) {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("{}: cannot read", path.display()))?;
-        let m: DriveModel = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a feeddrive model JSON", path.display()))?;
+        let text = limits::read_text(
+            path,
+            limits::MAX_DRIVE_FILE_BYTES,
+            "the bound on drive files",
+        )
+        .map_err(|e| match e {
+            limits::ReadTextError::Utf8 { .. } => anyhow!("{}:{e}", path.display()),
+            e => anyhow!("{}: {e}", path.display()),
+        })?;
+        let m: DriveModel = serde_json::from_str(&text).map_err(|e| {
+            anyhow!(
+                "{}:{}:{}: not a feeddrive model JSON: {}",
+                path.display(),
+                e.line(),
+                e.column(),
+                limits::shorten(&e.to_string())
+            )
+        })?;
         m.validate()
             .with_context(|| format!("{}", path.display()))?;
+        for w in m.warnings() {
+            note(&format!("warning: {}: {w}", path.display()));
+        }
         Ok(m)
     } else {
-        Ok(urdf::load(path, &UrdfOptions::default())?.model)
+        let d = urdf::load(path, &UrdfOptions::default())?;
+        for w in &d.warnings {
+            note(&format!("warning: {w}"));
+        }
+        Ok(d.model)
     }
 }
 
 /// Switch off the effects of `--without`.
 pub(crate) fn switch_off(model: &mut DriveModel, ids: &[String]) -> Result<()> {
     for id in ids.iter().filter(|s| !s.trim().is_empty()) {
-        let e: Effect = id.parse().with_context(|| "--without".to_string())?;
+        let e: Effect = id
+            .parse()
+            .with_context(|| format!("--without {}", limits::shorten(id)))?;
         model.effects.disable(e);
     }
     Ok(())
 }
 
+/// A frequency option: finite, in [`FREQ_RANGE_HZ`].
+pub(crate) fn check_freq(name: &str, v: f64) -> Result<()> {
+    if !(v.is_finite() && v >= FREQ_RANGE_HZ.0 && v <= FREQ_RANGE_HZ.1) {
+        bail!(
+            "{name} {}: expected a frequency in [{}, {}] Hz (a drive's modes lie between ~10 Hz \
+             and ~10 kHz; see docs/limits.md)",
+            limits::num(v),
+            limits::num(FREQ_RANGE_HZ.0),
+            limits::num(FREQ_RANGE_HZ.1)
+        );
+    }
+    Ok(())
+}
+
+/// A band `--from-hz … --to-hz`: both frequencies in range, from < to.
+pub(crate) fn check_band(from_hz: f64, to_hz: f64) -> Result<()> {
+    check_freq("--from-hz", from_hz)?;
+    check_freq("--to-hz", to_hz)?;
+    if from_hz >= to_hz {
+        bail!(
+            "--from-hz {} --to-hz {}: expected from < to",
+            limits::num(from_hz),
+            limits::num(to_hz)
+        );
+    }
+    Ok(())
+}
+
+/// Table positions of `--positions-mm` in metres: at least one, at most [`MAX_POSITIONS`],
+/// each finite and inside the model's travel.
+pub(crate) fn positions(model: &DriveModel, mm: &[f64]) -> Result<Vec<f64>> {
+    if mm.is_empty() {
+        bail!("--positions-mm: no position given; expected one or more positions in mm");
+    }
+    if mm.len() > MAX_POSITIONS {
+        bail!(
+            "--positions-mm: {} positions; expected at most {MAX_POSITIONS} (see docs/limits.md)",
+            mm.len()
+        );
+    }
+    let mut xs = Vec::with_capacity(mm.len());
+    for &p in mm {
+        if !p.is_finite() {
+            bail!("--positions-mm: {p} is not a finite number");
+        }
+        let x = p * 1e-3;
+        model
+            .check_position(x)
+            .with_context(|| format!("--positions-mm {}", limits::num(p)))?;
+        xs.push(x);
+    }
+    Ok(xs)
+}
+
 /// The linear drive of `--model` and the table positions of `--positions-mm` in metres.
 pub(crate) fn drive(m: &ModelArgs) -> Result<(LinearDrive, Vec<f64>)> {
-    let loaded = urdf::load(&m.model, &UrdfOptions::default())?;
+    let model = load_model(&m.model)?;
+    let xs = positions(&model, &m.positions_mm)?;
     let basis = if m.full {
         ScrewBasisKind::Full
     } else {
         ScrewBasisKind::Reduced
     };
-    let d = LinearDrive::new(&loaded.model, &LinearOptions { basis })
+    let d = LinearDrive::new(&model, &LinearOptions { basis })
         .with_context(|| format!("{}: building the linear model", m.model.display()))?;
-    let mut xs = Vec::new();
-    for &mm in &m.positions_mm {
-        if !mm.is_finite() {
-            bail!("--positions-mm: {mm} is not a finite number");
-        }
-        let x = mm * 1e-3;
-        d.model()
-            .check_position(x)
-            .with_context(|| format!("--positions-mm {mm}"))?;
-        xs.push(x);
-    }
     Ok((d, xs))
+}
+
+/// Where a failure of the linear analysis most likely comes from, for the error message.
+pub(crate) fn linear_context(model: &Path, x_m: f64) -> String {
+    format!(
+        "{}: the linear model at x_t = {} mm (check the stiffness, mass and damping values the \
+         error names, and the warnings above)",
+        model.display(),
+        limits::num(x_m * 1e3)
+    )
 }

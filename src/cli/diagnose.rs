@@ -1,9 +1,10 @@
 //! `feeddrive diagnose`: compare a model with measured data, name the missing effect, add it
 //! and write the report and the updated model into a directory.
 
-use super::common::{is_model_json, load_model, switch_off};
+use super::common::{is_model_json, load_model, note, print, switch_off};
 use crate::diagnose;
 use crate::identify;
+use crate::report::{self, OutputGroup, ReportError};
 use anyhow::{bail, Result};
 use std::path::PathBuf;
 
@@ -21,19 +22,44 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub without: Vec<String>,
     /// Relative frequency tolerance of the model's unmeasured parameters.
-    #[arg(long, default_value_t = 0.012)]
+    #[arg(long, default_value_t = 0.012, allow_negative_numbers = true)]
     pub model_tolerance: f64,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
 }
 
+/// The files `diagnose` writes whatever the data (the Bode plots' names depend on them).
+const FIXED: [&str; 5] = [
+    "diagnosis.json",
+    "report.md",
+    "frequencies.svg",
+    "updated_model.urdf",
+    "updated_model.json",
+];
+
 /// Run `feeddrive diagnose`.
 pub fn run(a: Args) -> Result<()> {
     let model_tolerance = a.model_tolerance;
-    if !(model_tolerance.is_finite() && model_tolerance > 0.0) {
-        bail!("--model-tolerance {model_tolerance}: expected a finite fraction > 0");
+    if !(model_tolerance.is_finite() && model_tolerance > 0.0 && model_tolerance <= 0.5) {
+        bail!(
+            "--model-tolerance {}: expected a finite fraction in (0, 0.5] (0.012 is 1.2 %)",
+            crate::limits::num(model_tolerance)
+        );
     }
+    if a.out.is_file() {
+        bail!("--out {}: is a file; expected a directory", a.out.display());
+    }
+    let outs: Vec<PathBuf> = FIXED.iter().map(|n| a.out.join(n)).collect();
+    let mut inputs = vec![("--model", a.model.as_path())];
+    inputs.extend(a.measured.iter().map(|m| ("--measured", m.as_path())));
+    report::check_outputs(
+        &outs
+            .iter()
+            .map(|p| ("--out", p.as_path()))
+            .collect::<Vec<_>>(),
+        &inputs,
+    )?;
     let mut baseline = load_model(&a.model)?;
     switch_off(&mut baseline, &a.without)?;
     let t0 = std::time::Instant::now();
@@ -44,9 +70,19 @@ pub fn run(a: Args) -> Result<()> {
     };
     let mut d = diagnose::diagnose(&baseline, &data, &opts)?;
     let source = (!is_model_json(&a.model)).then_some(a.model.as_path());
-    diagnose::report::write(&mut d, &a.out, source)?;
-    println!(
-        "verdict: {:?}, effect: {}, gap {:.2} % -> {:.2} % ({} modes at {} positions, {:.1} s)",
+    let g = OutputGroup::begin();
+    match diagnose::report::write(&mut d, &a.out, source) {
+        Ok(()) => g.commit()?,
+        // by design every other file is written and the reason is in the report
+        Err(e @ ReportError::UpdatedModel { .. }) => {
+            g.commit()?;
+            return Err(e.into());
+        }
+        Err(e) => return Err(e.into()),
+    }
+    note(&format!("wrote {}", a.out.display()));
+    print(&format!(
+        "verdict: {:?}, effect: {}, gap {:.2} % -> {:.2} % ({} modes at {} positions, {:.1} s)\n",
         d.verdict,
         d.effect,
         d.gap_before * 100.0,
@@ -54,7 +90,5 @@ pub fn run(a: Args) -> Result<()> {
         d.features,
         data.positions().len(),
         t0.elapsed().as_secs_f64()
-    );
-    eprintln!("wrote {}", a.out.display());
-    Ok(())
+    ))
 }

@@ -1,10 +1,11 @@
 //! `feeddrive frf`: the FRF between two channels at table positions, as the FRF CSV of
 //! DESIGN.md, and optionally a Bode plot.
 
-use super::common::{drive, ModelArgs};
+use super::common::{check_band, drive, linear_context, note, ModelArgs};
+use crate::limits::{MAX_FRF_LINES, MAX_OUTPUT_ROWS};
 use crate::linear::{frequency_lines, Channel};
-use crate::report::{self, BodeSeries};
-use anyhow::{bail, Result};
+use crate::report::{self, BodeSeries, OutputGroup};
+use anyhow::{bail, Context, Result};
 use num_complex::Complex64;
 use std::path::PathBuf;
 
@@ -21,10 +22,10 @@ pub struct Args {
     #[arg(long)]
     pub output: String,
     /// First frequency line [Hz].
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub from_hz: f64,
     /// Last frequency line [Hz].
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
     pub to_hz: f64,
     /// Number of frequency lines.
     #[arg(long, default_value_t = 1000)]
@@ -42,20 +43,41 @@ pub struct Args {
 
 /// Run `feeddrive frf`.
 pub fn run(a: Args) -> Result<()> {
-    let (from_hz, to_hz, lines) = (a.from_hz, a.to_hz, a.lines);
-    if !(from_hz.is_finite() && to_hz.is_finite() && from_hz > 0.0 && to_hz > from_hz) {
-        bail!("--from-hz {from_hz} --to-hz {to_hz}: expected 0 < from < to, finite");
+    check_band(a.from_hz, a.to_hz)?;
+    if !(2..=MAX_FRF_LINES).contains(&a.lines) {
+        bail!(
+            "--lines {}: expected 2 to {MAX_FRF_LINES} lines (see docs/limits.md)",
+            a.lines
+        );
     }
-    if lines < 2 {
-        bail!("--lines {lines}: expected at least 2");
+    let mut outputs = vec![("--out", a.out.as_path())];
+    if let Some(p) = &a.plot {
+        outputs.push(("--plot", p.as_path()));
     }
+    report::check_outputs(&outputs, &[("--model", &a.m.model)])?;
     let (ci, co) = (Channel::parse(&a.input)?, Channel::parse(&a.output)?);
     let (d, xs) = drive(&a.m)?;
-    let f = frequency_lines(from_hz, to_hz, lines, a.log);
-    let rows = d.frf_table(&ci, &co, &xs, &f)?;
+    if a.lines.saturating_mul(xs.len()) > MAX_OUTPUT_ROWS {
+        bail!(
+            "--lines {} at {} positions: {} rows; expected at most {MAX_OUTPUT_ROWS} (see \
+             docs/limits.md)",
+            a.lines,
+            xs.len(),
+            a.lines.saturating_mul(xs.len())
+        );
+    }
+    let f = frequency_lines(a.from_hz, a.to_hz, a.lines, a.log);
+    let mut rows = Vec::with_capacity(f.len() * xs.len());
+    for &x in &xs {
+        rows.extend(
+            d.frf_table(&ci, &co, &[x], &f)
+                .with_context(|| linear_context(&a.m.model, x))?,
+        );
+    }
+    report::check_frf_rows_finite(&rows, &a.out)?;
+    let g = OutputGroup::begin();
     report::write_atomic(&a.out, report::frf_csv(&rows).as_bytes())?;
-    eprintln!("wrote {} ({} lines)", a.out.display(), rows.len());
-    if let Some(p) = a.plot {
+    if let Some(p) = &a.plot {
         let series: Vec<BodeSeries> = xs
             .iter()
             .map(|&x| BodeSeries {
@@ -69,8 +91,12 @@ pub fn run(a: Args) -> Result<()> {
                 dashed: false,
             })
             .collect();
-        report::bode_svg(&p, &format!("{} / {}", a.output, a.input), "SI", &series)?;
-        eprintln!("wrote {}", p.display());
+        report::bode_svg(p, &format!("{} / {}", a.output, a.input), "SI", &series)?;
+    }
+    g.commit()?;
+    note(&format!("wrote {} ({} lines)", a.out.display(), rows.len()));
+    if let Some(p) = &a.plot {
+        note(&format!("wrote {}", p.display()));
     }
     Ok(())
 }

@@ -3,7 +3,15 @@
 //! calls [`main`].
 //!
 //! Exit codes: 0 success, 2 error (1 is reserved for "discrepancy found"). Errors are
-//! `anyhow` chains of the library's typed errors, printed as one line `error: …`.
+//! `anyhow` chains of the library's typed errors, printed as one line `error: …` (a cause
+//! that the message already quotes is not repeated).
+//!
+//! Every command checks its values and output paths before it computes anything (no output
+//! may overwrite an input or another output; see `docs/limits.md` for the bounds), writes all
+//! its files in one [`crate::report::OutputGroup`] (all or none) and prints to standard
+//! output last. A closed standard output (`| head`) ends the program quietly with exit code
+//! 0; any other failure to write it (`> /dev/full`) is an error, exit code 2. Messages on
+//! standard error never panic.
 
 mod common;
 pub mod diagnose;
@@ -60,13 +68,41 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
+/// The error message of `e`: its chain joined by `: `, leaving out a cause that an outer
+/// message already quotes (thiserror messages often include their source).
+#[must_use]
+pub fn message(e: &anyhow::Error) -> String {
+    let mut s = String::new();
+    for c in e.chain() {
+        let t = c.to_string();
+        if t.is_empty() || s.contains(&t) {
+            continue;
+        }
+        if !s.is_empty() {
+            s.push_str(": ");
+        }
+        s.push_str(&t);
+    }
+    s
+}
+
 /// The whole program: parse `std::env::args`, run, print an error and map it to exit code 2.
 #[must_use]
 pub fn main() -> ExitCode {
-    match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // usage errors exit 2, --help and --version 0; a closed stream is not a panic
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<common::StdoutClosed>().is_some() => ExitCode::SUCCESS,
+        Err(e) => {
+            common::note(&format!("error: {}", message(&e)));
             ExitCode::from(2)
         }
     }

@@ -4,7 +4,7 @@
 
 use super::features::{MeasuredMode, MeasuredModes};
 use crate::identify::{self, IdentifyError, IdentifyOptions};
-use crate::report::{read_frf_csv, ReportError};
+use crate::report::ReportError;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -61,30 +61,21 @@ pub enum MeasuredError {
     },
 }
 
-fn header(path: &Path) -> Result<String, MeasuredError> {
-    use std::io::BufRead;
-    let read_err = |e: std::io::Error| ReportError::Read {
-        file: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    let mut line = String::new();
-    std::io::BufReader::new(std::fs::File::open(path).map_err(read_err)?)
-        .read_line(&mut line)
-        .map_err(read_err)?;
-    Ok(line.trim().to_string())
+/// The first line of `text`, trimmed.
+fn header(text: &str) -> String {
+    text.lines().next().unwrap_or("").trim().to_string()
 }
 
-/// The optional `level` column of a CSV file (excitation level of each row), or `None` when
-/// the file has no such column.
-fn read_levels(path: &Path) -> Result<Option<Vec<f64>>, MeasuredError> {
+/// The optional `level` column of a CSV text (excitation level of each row), or `None` when
+/// the file has no such column; errors name the file's line.
+fn read_levels(text: &str, path: &Path) -> Result<Option<Vec<f64>>, MeasuredError> {
     let read_err = |e: csv::Error| ReportError::Read {
         file: path.to_path_buf(),
-        message: e.to_string(),
+        message: format!("line {}: {e}", e.position().map_or(0, |p| p.line())),
     };
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(read_err)?;
+        .from_reader(text.as_bytes());
     let Some(col) = r
         .headers()
         .map_err(read_err)?
@@ -94,16 +85,17 @@ fn read_levels(path: &Path) -> Result<Option<Vec<f64>>, MeasuredError> {
         return Ok(None);
     };
     let mut out = Vec::new();
-    for (i, rec) in r.records().enumerate() {
+    for rec in r.records() {
         let rec = rec.map_err(read_err)?;
+        let line = rec.position().map_or(0, |p| p.line()) as usize;
         let text = rec.get(col).unwrap_or("");
         match text.parse::<f64>() {
             Ok(v) if v.is_finite() && v > 0.0 => out.push(v),
             _ => {
                 return Err(MeasuredError::Level {
                     file: path.to_path_buf(),
-                    line: i + 2,
-                    value: text.to_string(),
+                    line,
+                    value: crate::limits::shorten(text).into_owned(),
                 })
             }
         }
@@ -123,19 +115,22 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
     let mut first_frf: Option<PathBuf> = None;
     let mut seen: BTreeMap<(i64, usize, Option<u64>), PathBuf> = BTreeMap::new();
     for path in paths {
-        let h = header(path)?;
+        // read once, bounded (a device such as /dev/zero stops at the bound)
+        let text = crate::report::read_measured_text(path)?;
+        let h = header(&text);
         let cols: Vec<&str> = h.split(',').map(str::trim).collect();
         if cols.contains(&"re") && cols.contains(&"im") {
-            let rows = read_frf_csv(path)?;
-            match read_levels(path)? {
+            let rows = crate::report::frf_rows_from_text(&text, path)?.0;
+            match read_levels(&text, path)? {
                 Some(l) => frf_levels.extend(l.into_iter().map(Some)),
                 None => frf_levels.extend(std::iter::repeat_n(None, rows.len())),
             }
             frf_rows.extend(rows);
             first_frf.get_or_insert_with(|| path.clone());
         } else if cols.contains(&"mode") && cols.contains(&"freq_hz") {
-            let rows = identify::read_modal_table(path).map_err(MeasuredError::Table)?;
-            let levels = read_levels(path)?;
+            let rows =
+                identify::modal_table_from_text(&text, path).map_err(MeasuredError::Table)?;
+            let levels = read_levels(&text, path)?;
             for (i, r) in rows.into_iter().enumerate() {
                 let level = levels.as_ref().and_then(|l| l.get(i).copied());
                 let key = (
@@ -163,7 +158,7 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
         } else {
             return Err(MeasuredError::Format {
                 file: path.clone(),
-                header: h,
+                header: crate::limits::shorten(&h).into_owned(),
             });
         }
     }

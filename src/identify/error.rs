@@ -28,7 +28,7 @@ pub enum IdentifyError {
         to_hz: f64,
     },
     /// A frequency or FRF value is NaN or infinite.
-    #[error("identify: position {position_m} m, channel {channel}, line {index}: {field} = {value} is not finite; expected finite numbers")]
+    #[error("identify: position {position_m} m, channel {channel}, frequency line #{index} (0-based, ascending): {field} = {value} is not finite; expected finite numbers")]
     NonFinite {
         /// Table position \[m\].
         position_m: f64,
@@ -42,7 +42,7 @@ pub enum IdentifyError {
         value: f64,
     },
     /// Frequencies are negative, repeated or not ascending.
-    #[error("identify: position {position_m} m, channel {channel}: frequency {freq_hz} Hz at line {index} {problem}; expected positive, strictly increasing lines")]
+    #[error("identify: position {position_m} m, channel {channel}: frequency {freq_hz} Hz (frequency line #{index}, 0-based, ascending) {problem}; expected positive, distinct frequency lines")]
     BadLines {
         /// Table position \[m\].
         position_m: f64,

@@ -64,6 +64,7 @@ pub use frf_set::{group_frf_rows, FrfChannel, PositionFrfs};
 pub use modal::{
     identify_position, ChannelFit, ChannelParticipation, IdentifiedMode, PositionModal,
 };
+pub(crate) use modal_table::modal_table_from_text;
 pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, ModalTableRow};
 pub use options::{IdentifyOptions, Weighting};
 pub use plot::stabilisation_svg;

@@ -25,14 +25,32 @@ pub struct ModalTableRow {
 /// integers, frequencies positive and finite, damping ratios in `[0, 1)` (an empty damping
 /// field means "not given").
 pub fn read_modal_table(path: &Path) -> Result<Vec<ModalTableRow>, IdentifyError> {
+    let text =
+        crate::report::read_measured_text(path).map_err(|e| IdentifyError::ModalTableFile {
+            file: path.to_path_buf(),
+            message: match e {
+                crate::report::ReportError::Read { message, .. } => message,
+                crate::report::ReportError::Data { line, message, .. } => {
+                    format!("line {line}: {message}")
+                }
+                e => e.to_string(),
+            },
+        })?;
+    modal_table_from_text(&text, path)
+}
+
+/// [`read_modal_table`] on text already read (`path` names it in errors).
+pub(crate) fn modal_table_from_text(
+    text: &str,
+    path: &Path,
+) -> Result<Vec<ModalTableRow>, IdentifyError> {
     let file_err = |message: String| IdentifyError::ModalTableFile {
         file: path.to_path_buf(),
         message,
     };
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| file_err(format!("cannot read: {e}")))?;
+        .from_reader(text.as_bytes());
     let header = r
         .headers()
         .map_err(|e| file_err(format!("cannot read the header: {e}")))?
@@ -49,16 +67,26 @@ pub fn read_modal_table(path: &Path) -> Result<Vec<ModalTableRow>, IdentifyError
     let c_freq = col("freq_hz").ok_or_else(|| missing("freq_hz"))?;
     let c_damp = col("damping_ratio");
     let mut out = Vec::new();
-    for (i, rec) in r.records().enumerate() {
-        let line = i + 2;
-        let rec = rec.map_err(|e| file_err(format!("line {line}: {e}")))?;
+    for rec in r.records() {
+        let rec = rec.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            file_err(format!("line {line}: {e}"))
+        })?;
+        // the file's own line (blank lines and quoted line breaks counted)
+        let line = rec.position().map_or(0, |p| p.line()) as usize;
+        if out.len() == crate::limits::MAX_MEASURED_ROWS {
+            return Err(file_err(format!(
+                "line {line}: more than {} data rows; expected at most that many (see docs/limits.md)",
+                crate::limits::MAX_MEASURED_ROWS
+            )));
+        }
         let field = |c: usize| rec.get(c).unwrap_or("").to_string();
         let bad =
             |field: &'static str, value: String, expected: &str| IdentifyError::ModalTableField {
                 file: path.to_path_buf(),
                 line,
                 field,
-                value,
+                value: crate::limits::shorten(&value).into_owned(),
                 expected: expected.into(),
             };
         let num = |name: &'static str, c: usize, ok: &dyn Fn(f64) -> bool, expected: &str| {
@@ -71,8 +99,8 @@ pub fn read_modal_table(path: &Path) -> Result<Vec<ModalTableRow>, IdentifyError
         let position_m = num(
             "position_m",
             c_pos,
-            &|_| true,
-            "a finite table position [m]",
+            &|x| x.abs() <= crate::report::MAX_ABS_POSITION_M,
+            "a finite table position [m] within ±100 m",
         )?;
         let mode_s = field(c_mode);
         let mode = mode_s
@@ -83,8 +111,8 @@ pub fn read_modal_table(path: &Path) -> Result<Vec<ModalTableRow>, IdentifyError
         let freq_hz = num(
             "freq_hz",
             c_freq,
-            &|x| x > 0.0,
-            "a positive, finite frequency [Hz]",
+            &|x| x > 0.0 && x <= crate::limits::FREQ_RANGE_HZ.1,
+            "a positive, finite frequency [Hz] up to 1e6",
         )?;
         let damping_ratio = match c_damp {
             Some(c) if !field(c).is_empty() => Some(num(

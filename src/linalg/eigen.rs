@@ -26,7 +26,7 @@ pub enum EigenError {
         m_cols: usize,
     },
     /// `K + σM` is not positive definite: M is singular, K indefinite, or σ too small.
-    #[error("eigenproblem: K + σ·M (σ = {shift:e}) is not positive definite (a massless DOF, a negative stiffness, or a mechanism with σ = 0)")]
+    #[error("eigenproblem: K + σ·M (σ = {shift:e}) is not positive definite (a massless DOF, a negative stiffness, or a mechanism with σ = 0; or stiffness, mass or modulus values so far apart in magnitude that K + σ·M loses its digits — see the warnings of the model)")]
     NotPositiveDefinite {
         /// The shift used.
         shift: f64,

@@ -14,8 +14,8 @@ mod validate;
 
 pub use effects::{Effect, EffectSet, UnknownEffect};
 pub use servo::{PositionFeedback, ServoSpec};
-pub use validate::ModelError;
 pub(crate) use validate::Range;
+pub use validate::{ModelError, ModelWarning, MAX_DAMPING_TIME_S, MAX_MAGNITUDE};
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};

@@ -90,6 +90,16 @@ impl Range {
     }
 }
 
+/// Largest magnitude of any model number (SI units): 1e15. The stiffest value of a drive is a
+/// Young's modulus (~2e11 Pa); beyond 1e15 sums and squares in the linear algebra lose every
+/// digit.
+pub const MAX_MAGNITUDE: f64 = 1e15;
+
+/// Longest damping time constant c/k of a spring–damper pair \[s\]: 1 s. With c/k = τ a
+/// mode at f Hz has a damping ratio of about π·f·τ, so beyond 1 s every mode above 1 Hz is
+/// overdamped and the drive has no modes at all (the default drive uses τ = 2e-5 s).
+pub const MAX_DAMPING_TIME_S: f64 = 1.0;
+
 struct Checker {
     first: Option<ModelError>,
 }
@@ -99,17 +109,34 @@ impl Checker {
         if self.first.is_none() && !r.holds(v) {
             self.first = Some(ModelError::InvalidValue {
                 field: field.to_string(),
-                value: format!("{v}"),
+                value: crate::limits::num(v),
                 expected: r.expected(),
+            });
+        } else if self.first.is_none() && v.abs() > MAX_MAGNITUDE {
+            self.first = Some(ModelError::InvalidValue {
+                field: field.to_string(),
+                value: crate::limits::num(v),
+                expected: format!(
+                    "{} of magnitude ≤ 1e15 (SI units: no drive parameter comes near; see \
+                     docs/limits.md)",
+                    r.expected()
+                ),
             });
         }
     }
     fn count(&mut self, field: &str, v: usize, min: usize) {
-        if self.first.is_none() && v < min {
+        self.count_in(field, v, min, usize::MAX, "");
+    }
+    fn count_in(&mut self, field: &str, v: usize, min: usize, max: usize, why: &str) {
+        if self.first.is_none() && !(min..=max).contains(&v) {
             self.first = Some(ModelError::InvalidValue {
                 field: field.to_string(),
                 value: format!("{v}"),
-                expected: format!("an integer ≥ {min}"),
+                expected: if max == usize::MAX {
+                    format!("an integer ≥ {min}")
+                } else {
+                    format!("an integer in [{min}, {max}] ({why}; see docs/limits.md)")
+                },
             });
         }
     }
@@ -146,8 +173,20 @@ impl DriveModel {
         c.num("screw.young_modulus", s.young_modulus, Positive);
         c.num("screw.poisson_ratio", s.poisson_ratio, Open(-1.0, 0.5));
         c.num("screw.density", s.density, Positive);
-        c.count("screw.elements", s.elements, 2);
-        c.count("screw.modes", s.modes, 1);
+        c.count_in(
+            "screw.elements",
+            s.elements,
+            2,
+            crate::limits::MAX_SCREW_ELEMENTS,
+            "the dense eigenproblem of the full screw grows with its cube",
+        );
+        c.count_in(
+            "screw.modes",
+            s.modes,
+            1,
+            crate::limits::MAX_SCREW_MODES,
+            "fixed-interface modes of the reduced screw",
+        );
         c.num(
             "screw.structural_damping_s",
             s.structural_damping_s,
@@ -229,6 +268,15 @@ impl DriveModel {
         c.num("nut.ball_radius", n.ball_radius, Positive);
         c.num("nut.length", n.length, Positive);
         c.count("nut.ball_sets", n.ball_sets.len(), 1);
+        c.count_in(
+            "nut.ball_sets",
+            n.ball_sets
+                .iter()
+                .fold(0usize, |a, b| a.saturating_add(b.count)),
+            1,
+            crate::limits::MAX_BALLS,
+            "balls summed over the ball sets, each a contact element",
+        );
         for (i, b) in n.ball_sets.iter().enumerate() {
             c.count(&format!("nut.ball_sets[{i}].count"), b.count, 1);
             c.num(
@@ -414,6 +462,181 @@ impl DriveModel {
                 ),
             );
         }
+        self.check_geometry()?;
+        self.check_damping()
+    }
+
+    /// Geometry that cannot be built: balls larger than their circle, a nut longer than the
+    /// screw, bearings swapped or inside the travel, a carriage listed twice.
+    fn check_geometry(&self) -> Result<(), ModelError> {
+        let (s, n) = (&self.screw, &self.nut);
+        let bad = |fields: &[&str], problem: String| {
+            Err(ModelError::Inconsistent {
+                fields: fields.iter().map(|f| f.to_string()).collect(),
+                problem,
+            })
+        };
+        let num = crate::limits::num;
+        if n.ball_radius >= n.ball_circle_radius {
+            return bad(
+                &["nut.ball_radius", "nut.ball_circle_radius"],
+                format!(
+                    "ball radius {} m is not smaller than the ball-circle radius {} m; expected \
+                     ball radius < ball-circle radius (the ball centres lie on the circle)",
+                    num(n.ball_radius),
+                    num(n.ball_circle_radius)
+                ),
+            );
+        }
+        if n.length > s.length {
+            return bad(
+                &["nut.length", "screw.length"],
+                format!(
+                    "nut length {} m exceeds the screw length {} m; expected a nut shorter \
+                     than the screw",
+                    num(n.length),
+                    num(s.length)
+                ),
+            );
+        }
+        let (tb, rb) = (self.thrust_bearing.position, self.radial_bearing.position);
+        if tb >= rb {
+            return bad(
+                &["thrust_bearing.position", "radial_bearing.position"],
+                format!(
+                    "thrust bearing at x = {} m, radial bearing at x = {} m; expected the thrust \
+                     bearing at the motor end (x = 0 is the thrust-bearing end) and the radial \
+                     bearing beyond it (swapped?)",
+                    num(tb),
+                    num(rb)
+                ),
+            );
+        }
+        // the nut (centre x_t, half length on each side) must not run into a bearing
+        let (lo, hi) = self.table.travel;
+        let half = n.length / 2.0;
+        for (field, x) in [
+            ("thrust_bearing.position", tb),
+            ("radial_bearing.position", rb),
+        ] {
+            if x > lo - half && x < hi + half {
+                return bad(
+                    &[field, "table.travel", "nut.length"],
+                    format!(
+                        "{field} = {} m lies inside the nut's path [{}, {}] m (travel [{}, {}] m \
+                         ± half the nut length {} m); expected the bearings outside the travel",
+                        num(x),
+                        num(lo - half),
+                        num(hi + half),
+                        num(lo),
+                        num(hi),
+                        num(half)
+                    ),
+                );
+            }
+        }
+        for (i, c) in self.guideway.carriages.iter().enumerate() {
+            if let Some(k) = self.guideway.carriages[..i]
+                .iter()
+                .position(|d| d.link == c.link)
+            {
+                return bad(
+                    &[&format!("guideway.carriages[{i}]")],
+                    format!(
+                        "carriage `{}` is listed twice (carriages {k} and {i}); expected each \
+                         carriage link once",
+                        crate::limits::shorten(&c.link)
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// Each damper with its spring: c/k ≤ [`MAX_DAMPING_TIME_S`] (else every mode is
+    /// overdamped), the screw's Rayleigh β too.
+    fn check_damping(&self) -> Result<(), ModelError> {
+        let tb = &self.thrust_bearing;
+        let rb = &self.radial_bearing;
+        let g = &self.guideway;
+        let pairs: [(&str, f64, &str, f64); 8] = [
+            (
+                "thrust_bearing.axial_damping",
+                tb.axial_damping,
+                "thrust_bearing.axial_stiffness",
+                tb.axial_stiffness,
+            ),
+            (
+                "thrust_bearing.radial_damping",
+                tb.radial_damping,
+                "thrust_bearing.radial_stiffness",
+                tb.radial_stiffness,
+            ),
+            (
+                "thrust_bearing.tilting_damping",
+                tb.tilting_damping,
+                "thrust_bearing.tilting_stiffness",
+                tb.tilting_stiffness,
+            ),
+            (
+                "radial_bearing.radial_damping",
+                rb.radial_damping,
+                "radial_bearing.radial_stiffness",
+                rb.radial_stiffness,
+            ),
+            (
+                "coupling.torsional_damping",
+                self.coupling.torsional_damping,
+                "coupling.torsional_stiffness",
+                self.coupling.torsional_stiffness,
+            ),
+            (
+                "nut.ball_damping",
+                self.nut.ball_damping,
+                "nut.ball_stiffness",
+                self.nut.ball_stiffness,
+            ),
+            (
+                "guideway.lateral_damping",
+                g.lateral_damping,
+                "guideway.lateral_stiffness",
+                g.lateral_stiffness,
+            ),
+            (
+                "guideway.vertical_damping",
+                g.vertical_damping,
+                "guideway.vertical_stiffness",
+                g.vertical_stiffness,
+            ),
+        ];
+        let num = crate::limits::num;
+        for (cf, c, kf, k) in pairs {
+            // a zero stiffness (tilting) with damping: compare with the other bearing values
+            if k > 0.0 && c / k > MAX_DAMPING_TIME_S {
+                return Err(ModelError::Inconsistent {
+                    fields: vec![cf.to_string(), kf.to_string()],
+                    problem: format!(
+                        "damping {cf} = {} over stiffness {kf} = {} is a time constant of {} s; \
+                         expected c/k ≤ {MAX_DAMPING_TIME_S} s (beyond it every mode above 1 Hz \
+                         is overdamped; typical values are 1e-5 to 1e-4 s)",
+                        num(c),
+                        num(k),
+                        num(c / k)
+                    ),
+                });
+            }
+        }
+        let beta = self.screw.structural_damping_s;
+        if beta > MAX_DAMPING_TIME_S {
+            return Err(ModelError::InvalidValue {
+                field: "screw.structural_damping_s".into(),
+                value: num(beta),
+                expected: format!(
+                    "a Rayleigh β ≤ {MAX_DAMPING_TIME_S} s (β·π·f is the damping ratio at f Hz; \
+                     typical 1e-6 s)"
+                ),
+            });
+        }
         Ok(())
     }
 }
@@ -458,6 +681,173 @@ impl ServoSpec {
             });
         }
         Ok(())
+    }
+}
+
+/// A value that is valid but far outside what drives have: most likely a unit slip (a
+/// modulus in GPa written as Pa, millimetres as metres, radians as degrees).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelWarning {
+    /// Dotted field path, e.g. `screw.young_modulus`.
+    pub field: String,
+    /// What is odd, the usual range and the likely unit.
+    pub message: String,
+}
+
+impl std::fmt::Display for ModelWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "model field `{}`: {}", self.field, self.message)
+    }
+}
+
+/// Usual range of a quantity and the unit slips that would explain a value outside it.
+struct Usual {
+    lo: f64,
+    hi: f64,
+    unit: &'static str,
+    /// (factor, reading): `value × factor` in range means the value was given in `reading`.
+    slips: &'static [(f64, &'static str)],
+}
+
+const LENGTH: Usual = Usual {
+    lo: 1e-4,
+    hi: 20.0,
+    unit: "m",
+    slips: &[(1e-3, "millimetres"), (1e-6, "micrometres")],
+};
+const MODULUS: Usual = Usual {
+    lo: 1e9,
+    hi: 1e12,
+    unit: "Pa",
+    slips: &[(1e9, "GPa"), (1e6, "MPa"), (1e3, "kPa")],
+};
+const DENSITY: Usual = Usual {
+    lo: 500.0,
+    hi: 25_000.0,
+    unit: "kg/m³",
+    slips: &[(1e3, "g/cm³"), (1e-3, "g/m³")],
+};
+const STIFFNESS: Usual = Usual {
+    lo: 1e4,
+    hi: 1e12,
+    unit: "N/m",
+    slips: &[(1e6, "N/µm"), (1e3, "N/mm")],
+};
+const MASS: Usual = Usual {
+    lo: 0.05,
+    hi: 1e4,
+    unit: "kg",
+    slips: &[(1e-3, "grams")],
+};
+
+fn usual(out: &mut Vec<ModelWarning>, field: &str, v: f64, u: &Usual) {
+    if !(v > 0.0) || (u.lo..=u.hi).contains(&v) {
+        return;
+    }
+    let side = if v < u.lo { "below" } else { "above" };
+    let slip = u
+        .slips
+        .iter()
+        .find(|(f, _)| (u.lo..=u.hi).contains(&(v * f)))
+        .map_or(String::new(), |(f, r)| {
+            format!(
+                "; given in {r}? ({} {} would be usual)",
+                crate::limits::num(v * f),
+                u.unit
+            )
+        });
+    out.push(ModelWarning {
+        field: field.into(),
+        message: format!(
+            "{} {} is far {side} the usual range [{}, {}] {}{slip}",
+            crate::limits::num(v),
+            u.unit,
+            crate::limits::num(u.lo),
+            crate::limits::num(u.hi),
+            u.unit
+        ),
+    });
+}
+
+impl DriveModel {
+    /// Values that are valid but implausible for a feed drive, each naming the likely unit
+    /// slip (a modulus of 210 Pa: GPa?; a 600 m screw: millimetres?; a contact angle of
+    /// 1.309°: radians?). Empty for the default drive. The CLI prints them as warnings.
+    #[must_use]
+    pub fn warnings(&self) -> Vec<ModelWarning> {
+        let mut w = Vec::new();
+        let s = &self.screw;
+        usual(&mut w, "screw.length", s.length, &LENGTH);
+        usual(
+            &mut w,
+            "screw.nominal_diameter",
+            s.nominal_diameter,
+            &LENGTH,
+        );
+        usual(&mut w, "screw.root_diameter", s.root_diameter, &LENGTH);
+        usual(&mut w, "screw.lead", s.lead, &LENGTH);
+        usual(&mut w, "screw.young_modulus", s.young_modulus, &MODULUS);
+        usual(&mut w, "screw.density", s.density, &DENSITY);
+        let n = &self.nut;
+        usual(
+            &mut w,
+            "nut.ball_circle_radius",
+            n.ball_circle_radius,
+            &LENGTH,
+        );
+        usual(&mut w, "nut.ball_radius", n.ball_radius, &LENGTH);
+        usual(&mut w, "nut.length", n.length, &LENGTH);
+        usual(&mut w, "nut.ball_stiffness", n.ball_stiffness, &STIFFNESS);
+        usual(
+            &mut w,
+            "thrust_bearing.axial_stiffness",
+            self.thrust_bearing.axial_stiffness,
+            &STIFFNESS,
+        );
+        usual(
+            &mut w,
+            "thrust_bearing.radial_stiffness",
+            self.thrust_bearing.radial_stiffness,
+            &STIFFNESS,
+        );
+        usual(
+            &mut w,
+            "radial_bearing.radial_stiffness",
+            self.radial_bearing.radial_stiffness,
+            &STIFFNESS,
+        );
+        usual(
+            &mut w,
+            "guideway.lateral_stiffness",
+            self.guideway.lateral_stiffness,
+            &STIFFNESS,
+        );
+        usual(
+            &mut w,
+            "guideway.vertical_stiffness",
+            self.guideway.vertical_stiffness,
+            &STIFFNESS,
+        );
+        usual(&mut w, "table.mass.mass", self.table.mass.mass, &MASS);
+        // angles are written in degrees: a value below ~1.6 "degrees" is most likely radians
+        for (field, a) in [
+            ("nut.contact_angle", n.contact_angle),
+            ("nut.helix_angle", n.helix_angle),
+        ] {
+            let deg = a.to_degrees();
+            if deg < std::f64::consts::FRAC_PI_2 + 1e-9 {
+                w.push(ModelWarning {
+                    field: field.into(),
+                    message: format!(
+                        "{}° is a very small angle; given in radians? ({:.1}° if so; the file's \
+                         angles are in degrees)",
+                        crate::limits::num(deg),
+                        deg.to_degrees()
+                    ),
+                });
+            }
+        }
+        w
     }
 }
 

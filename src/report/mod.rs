@@ -2,19 +2,22 @@
 //! written atomically (to a temporary file next to the target, then renamed), so a failed run
 //! never leaves a half-written file.
 
+mod atomic;
 mod plots;
 mod tables;
 mod timeseries;
 
+pub use atomic::{check_outputs, write_atomic, OutputGroup};
 pub use plots::{bode_svg, modes_vs_position_svg, xy_svg, BodeSeries, XySeries};
 pub use tables::{
-    frf_csv, frf_rows, modes_json, modes_table, read_frf_csv, FrfRow, ModeEntry, ModesReport,
-    PositionModes,
+    check_frf_rows_finite, frf_csv, frf_rows, modes_json, modes_table, read_frf_csv,
+    read_frf_csv_lines, FrfRow, ModeEntry, ModesReport, PositionModes, MAX_ABS_POSITION_M,
+    MIN_LINES_PER_FRF,
 };
+pub(crate) use tables::{frf_rows_from_text, read_measured_text};
 pub use timeseries::{time_series_svg, Panel, TimeSeries};
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Errors when writing or reading result files.
 #[derive(Debug, thiserror::Error)]
@@ -47,6 +50,35 @@ pub enum ReportError {
         /// Why.
         source: Box<crate::urdf::UrdfError>,
     },
+    /// A line of a data file is bad.
+    #[error("{}:{line}: {message}", file.display())]
+    Data {
+        /// The file.
+        file: PathBuf,
+        /// The file's line (1-based, the header is line 1).
+        line: u64,
+        /// What is wrong, the value (cut if long) and what was expected.
+        message: String,
+    },
+    /// Output paths that would overwrite an input, each other, or cannot be written; found
+    /// before anything is written.
+    #[error("{file}: {problem}")]
+    Output {
+        /// The output file.
+        file: PathBuf,
+        /// What is wrong and what was expected.
+        problem: String,
+    },
+    /// A computed value is NaN or infinite; nothing is written.
+    #[error("{file}: {what} is not finite ({value}); nothing was written")]
+    NonFinite {
+        /// The file that was to hold it.
+        file: PathBuf,
+        /// Which value, e.g. `the FRF at 50 mm, 12.5 Hz`.
+        what: String,
+        /// The value.
+        value: String,
+    },
     /// A plot could not be drawn.
     #[error("plot {file}: {message}")]
     Plot {
@@ -55,30 +87,4 @@ pub enum ReportError {
         /// The cause.
         message: String,
     },
-}
-
-/// Write `contents` to `path` atomically (temporary file in the same directory, then rename).
-pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
-    let err = |source| ReportError::Write {
-        file: path.to_path_buf(),
-        source,
-    };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(err)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let mut f = std::fs::File::create(&tmp).map_err(err)?;
-    f.write_all(contents).map_err(err)?;
-    f.sync_all().map_err(err)?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        err(e)
-    })
 }

@@ -36,37 +36,282 @@ pub fn frf_csv(rows: &[FrfRow]) -> String {
     String::from_utf8(w.into_inner().expect("in-memory CSV")).expect("CSV is UTF-8")
 }
 
-/// Read an FRF CSV file.
-pub fn read_frf_csv(path: &Path) -> Result<Vec<FrfRow>, ReportError> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| ReportError::Read {
+/// Table positions accepted in data files \[m\]: |x| ≤ 100 m (a drive's travel is metres at
+/// most; the bound keeps a mistyped `1e300` out of file names and sums).
+pub const MAX_ABS_POSITION_M: f64 = 100.0;
+
+/// Fewest lines of one FRF (position and channel pair) in a file: 4. Fewer lines are most
+/// likely a mistyped `position_m` or channel name on a few rows.
+pub const MIN_LINES_PER_FRF: usize = 4;
+
+fn line_error(path: &Path, line: u64, message: String) -> ReportError {
+    ReportError::Data {
         file: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    let mut out = Vec::new();
-    for (i, rec) in r.deserialize::<FrfRow>().enumerate() {
-        let row = rec.map_err(|e| ReportError::Read {
+        line,
+        message,
+    }
+}
+
+fn read_error(path: &Path, message: String) -> ReportError {
+    ReportError::Read {
+        file: path.to_path_buf(),
+        message,
+    }
+}
+
+/// A measured-data file as text: at most [`crate::limits::MAX_MEASURED_FILE_BYTES`], UTF-8
+/// (else an error with line:column), not a directory.
+pub(crate) fn read_measured_text(path: &Path) -> Result<String, ReportError> {
+    crate::limits::read_text(
+        path,
+        crate::limits::MAX_MEASURED_FILE_BYTES,
+        "the bound on measured-data files",
+    )
+    .map_err(|e| match e {
+        crate::limits::ReadTextError::Utf8 {
+            line,
+            col,
+            offset,
+            byte,
+        } => ReportError::Data {
             file: path.to_path_buf(),
+            line: line as u64,
             message: format!(
-                "line {}: {e}; expected position_m,input,output,freq_hz,re,im",
-                i + 2
+                "column {col}: invalid UTF-8 at byte {offset} (0x{byte:02x}); expected a UTF-8 \
+                 text file"
             ),
+        },
+        e => read_error(path, e.to_string()),
+    })
+}
+
+/// Read an FRF CSV file (see [`read_frf_csv_lines`]).
+pub fn read_frf_csv(path: &Path) -> Result<Vec<FrfRow>, ReportError> {
+    Ok(read_frf_csv_lines(path)?.0)
+}
+
+/// Read an FRF CSV file, with the file line of each row (the header is line 1).
+///
+/// Checked, each error naming the file, the line, the column, the value (cut if long) and
+/// what was expected: the header names `position_m,input,output,freq_hz,re,im` (in any order;
+/// other columns such as `level` are ignored); at least one data row and at most
+/// [`crate::limits::MAX_MEASURED_ROWS`]; every number finite, `|position_m|` ≤
+/// [`MAX_ABS_POSITION_M`], `freq_hz` > 0, `|re|`, `|im|` ≤
+/// [`crate::limits::MAX_FRF_MAGNITUDE`]; the lines of each FRF (position, channel pair, and
+/// `level` if there is one) in strictly increasing frequency in file order (rows of other FRFs
+/// may come in between), at least [`MIN_LINES_PER_FRF`] of them.
+pub fn read_frf_csv_lines(path: &Path) -> Result<(Vec<FrfRow>, Vec<u64>), ReportError> {
+    let text = read_measured_text(path)?;
+    frf_rows_from_text(&text, path)
+}
+
+/// [`read_frf_csv_lines`] on text already read (`path` names it in errors).
+pub(crate) fn frf_rows_from_text(
+    text: &str,
+    path: &Path,
+) -> Result<(Vec<FrfRow>, Vec<u64>), ReportError> {
+    use crate::limits::shorten;
+    const EXPECTED: &str = "position_m,input,output,freq_hz,re,im";
+    let mut r = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header = r
+        .headers()
+        .map_err(|e| line_error(path, 1, format!("{e}; expected the header {EXPECTED}")))?
+        .clone();
+    if header.iter().all(str::is_empty) {
+        return Err(read_error(
+            path,
+            format!("the file is empty; expected the header {EXPECTED} and data rows"),
+        ));
+    }
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let mut cols = [0usize; 6];
+    for (k, name) in ["position_m", "input", "output", "freq_hz", "re", "im"]
+        .iter()
+        .enumerate()
+    {
+        cols[k] = col(name).ok_or_else(|| {
+            line_error(
+                path,
+                1,
+                format!(
+                    "the header has no `{name}` column; expected {EXPECTED}, found `{}`",
+                    shorten(&header.iter().collect::<Vec<_>>().join(","))
+                ),
+            )
         })?;
+    }
+    let c_level = col("level");
+    let mut rows = Vec::new();
+    let mut lines = Vec::new();
+    // last (frequency, line) and line count of each FRF: (position key, input, output, level)
+    type Key = (i64, String, String, Option<u64>);
+    let mut last: std::collections::HashMap<Key, (f64, u64, usize)> =
+        std::collections::HashMap::new();
+    let mut record = csv::StringRecord::new();
+    loop {
+        let more = r.read_record(&mut record).map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            line_error(path, line, format!("{e}; expected {EXPECTED}"))
+        })?;
+        if !more {
+            break;
+        }
+        let line = record.position().map_or(0, |p| p.line());
+        if rows.len() == crate::limits::MAX_MEASURED_ROWS {
+            return Err(line_error(
+                path,
+                line,
+                format!(
+                    "more than {} data rows; expected at most that many (see \
+                     docs/limits.md)",
+                    crate::limits::MAX_MEASURED_ROWS
+                ),
+            ));
+        }
+        let field = |k: usize| record.get(cols[k]).unwrap_or("");
+        let num = |k: usize, name: &str, ok: &dyn Fn(f64) -> bool, expected: &str| {
+            let raw = field(k);
+            match raw.parse::<f64>() {
+                Ok(v) if v.is_finite() && ok(v) => Ok(v),
+                _ => Err(line_error(
+                    path,
+                    line,
+                    format!("{name} = `{}`; expected {expected}", shorten(raw)),
+                )),
+            }
+        };
+        let position_m = num(
+            0,
+            "position_m",
+            &|v| v.abs() <= MAX_ABS_POSITION_M,
+            "a finite table position [m] within ±100 m",
+        )?;
+        let freq_hz = num(3, "freq_hz", &|v| v > 0.0, "a finite frequency > 0 [Hz]")?;
+        let h_ok = |v: f64| v.abs() <= crate::limits::MAX_FRF_MAGNITUDE;
+        let h_expected = "a finite FRF value (SI units) of magnitude ≤ 1e30 (see docs/limits.md)";
+        let re = num(4, "re", &h_ok, h_expected)?;
+        let im = num(5, "im", &h_ok, h_expected)?;
+        let (input, output) = (field(1), field(2));
+        for (name, v) in [("input", input), ("output", output)] {
+            if v.is_empty() {
+                return Err(line_error(
+                    path,
+                    line,
+                    format!("{name} is empty; expected a channel name, e.g. motor.torque"),
+                ));
+            }
+        }
+        let level = c_level
+            .and_then(|c| record.get(c))
+            .and_then(|t| t.parse::<f64>().ok())
+            .map(f64::to_bits);
+        let key = (
+            (position_m * 1e6).round() as i64,
+            input.to_string(),
+            output.to_string(),
+            level,
+        );
+        match last.get_mut(&key) {
+            Some((f_prev, l_prev, n)) => {
+                if freq_hz <= *f_prev {
+                    let what = if freq_hz == *f_prev {
+                        "repeats".to_string()
+                    } else {
+                        "is below".to_string()
+                    };
+                    return Err(line_error(
+                        path,
+                        line,
+                        format!(
+                            "freq_hz = {} {what} the previous line of the FRF {}→{} at \
+                             {} m (line {l_prev}: {} Hz); expected the lines of each FRF in \
+                             strictly increasing frequency (sort the file by position, channels \
+                             and frequency)",
+                            crate::limits::num(freq_hz),
+                            shorten(input),
+                            shorten(output),
+                            crate::limits::num(position_m),
+                            crate::limits::num(*f_prev)
+                        ),
+                    ));
+                }
+                *f_prev = freq_hz;
+                *l_prev = line;
+                *n += 1;
+            }
+            None => {
+                last.insert(key, (freq_hz, line, 1));
+            }
+        }
+        rows.push(FrfRow {
+            position_m,
+            input: input.to_string(),
+            output: output.to_string(),
+            freq_hz,
+            re,
+            im,
+        });
+        lines.push(line);
+    }
+    if rows.is_empty() {
+        return Err(read_error(
+            path,
+            format!("no data rows after the header; expected lines of {EXPECTED}"),
+        ));
+    }
+    // an FRF of a few lines: a mistyped position or channel name on those rows
+    let most = last.values().map(|v| v.2).max().unwrap_or(0);
+    let mut short: Vec<(&Key, &(f64, u64, usize))> = last
+        .iter()
+        .filter(|(_, v)| v.2 < MIN_LINES_PER_FRF && v.2 < most)
+        .collect();
+    short.sort_by_key(|(_, v)| v.1);
+    if let Some(((_, i, o, _), (_, l, n))) = short.first() {
+        let x = rows[lines.iter().position(|k| k == l).unwrap_or(0)].position_m;
+        return Err(line_error(
+            path,
+            *l,
+            format!(
+                "the FRF {}→{} at position_m = {} m has only {n} line(s), other FRFs of \
+                 the file up to {most}; expected at least {MIN_LINES_PER_FRF} lines per FRF (a \
+                 mistyped position_m or channel name on this row?)",
+                shorten(i),
+                shorten(o),
+                crate::limits::num(x)
+            ),
+        ));
+    }
+    Ok((rows, lines))
+}
+
+/// Check that every FRF row is finite before it is written (`file` names the output): a
+/// NaN or infinite value is an error naming its position, channel and frequency.
+pub fn check_frf_rows_finite(rows: &[FrfRow], file: &Path) -> Result<(), ReportError> {
+    for r in rows {
         for (name, v) in [
-            ("position_m", row.position_m),
-            ("freq_hz", row.freq_hz),
-            ("re", row.re),
-            ("im", row.im),
+            ("position_m", r.position_m),
+            ("freq_hz", r.freq_hz),
+            ("re", r.re),
+            ("im", r.im),
         ] {
             if !v.is_finite() {
-                return Err(ReportError::Read {
-                    file: path.to_path_buf(),
-                    message: format!("line {}: {name} = {v} is not finite", i + 2),
+                return Err(ReportError::NonFinite {
+                    file: file.to_path_buf(),
+                    what: format!(
+                        "{name} of the FRF {}→{} at {} mm, {} Hz",
+                        r.input,
+                        r.output,
+                        crate::limits::num(r.position_m * 1e3),
+                        crate::limits::num(r.freq_hz)
+                    ),
+                    value: v.to_string(),
                 });
             }
         }
-        out.push(row);
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Rows of one FRF.

@@ -40,6 +40,14 @@ pub enum UrdfError {
         /// The cause.
         source: std::io::Error,
     },
+    /// The file cannot be read as text: a directory, larger than its bound, not UTF-8.
+    #[error("{}", read_message(file, problem))]
+    Read {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong (line and column for invalid UTF-8).
+        problem: crate::limits::ReadTextError,
+    },
     /// Not well-formed XML.
     #[error("{at}: malformed XML: {message}; expected {expected}")]
     Xml {
@@ -228,6 +236,14 @@ pub enum UrdfError {
         /// The validation error.
         source: ModelError,
     },
+}
+
+fn read_message(file: &std::path::Path, problem: &crate::limits::ReadTextError) -> String {
+    match problem {
+        // `file:line:col: invalid UTF-8 …`
+        crate::limits::ReadTextError::Utf8 { .. } => format!("{}:{problem}", file.display()),
+        _ => format!("{}: {problem}", file.display()),
+    }
 }
 
 fn from_list(from: &[String]) -> String {

@@ -71,6 +71,9 @@ pub struct UrdfDrive {
     pub file: PathBuf,
     /// Directory against which mesh file names are resolved.
     pub dir: PathBuf,
+    /// Values that are valid but implausible ([`DriveModel::warnings`]), each located in
+    /// the file, e.g. `drive.urdf:18:5: <screw young_modulus_pa="210">: … given in GPa?`.
+    pub warnings: Vec<String>,
 }
 
 impl DriveModel {
@@ -83,9 +86,20 @@ impl DriveModel {
 /// Load a drive file.
 pub fn load(path: impl AsRef<Path>, opts: &UrdfOptions) -> Result<UrdfDrive, UrdfError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
-        file: path.to_path_buf(),
-        source,
+    let text = crate::limits::read_text(
+        path,
+        crate::limits::MAX_DRIVE_FILE_BYTES,
+        "the bound on drive files",
+    )
+    .map_err(|problem| match problem {
+        crate::limits::ReadTextError::Io(source) => UrdfError::Io {
+            file: path.to_path_buf(),
+            source,
+        },
+        problem => UrdfError::Read {
+            file: path.to_path_buf(),
+            problem,
+        },
     })?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     load_from_str(&text, path, &dir, opts)
@@ -96,6 +110,7 @@ fn xml_expectation(e: &roxmltree::Error) -> &'static str {
     use roxmltree::Error::*;
     match e {
         NoRootNode => "a <robot> element (is the file empty?)",
+        NodesLimitReached => "at most 1 000 000 XML nodes (see docs/limits.md)",
         UnclosedRootNode => "the file to end with </robot> (is it truncated?)",
         UnexpectedEndOfStream => "the file to go on (is it truncated?)",
         UnexpectedCloseTag(..) => "each element closed by its own end tag",
@@ -117,7 +132,20 @@ pub fn load_from_str(
     dir: &Path,
     opts: &UrdfOptions,
 ) -> Result<UrdfDrive, UrdfError> {
-    let xdoc = roxmltree::Document::parse(text).map_err(|e| {
+    if text.len() as u64 > crate::limits::MAX_DRIVE_FILE_BYTES {
+        return Err(UrdfError::Read {
+            file: file.to_path_buf(),
+            problem: crate::limits::ReadTextError::TooLarge {
+                limit: crate::limits::MAX_DRIVE_FILE_BYTES,
+                what: "the bound on drive files",
+            },
+        });
+    }
+    let parse_opts = roxmltree::ParsingOptions {
+        nodes_limit: crate::limits::MAX_XML_NODES,
+        ..Default::default()
+    };
+    let xdoc = roxmltree::Document::parse_with_options(text, parse_opts).map_err(|e| {
         use roxmltree::Error::{UnclosedRootNode, UnexpectedEndOfStream};
         let (line, col) = match e {
             // roxmltree reports these at 1:1; the problem is at the end of the text
@@ -144,6 +172,8 @@ pub fn load_from_str(
         doc: &xdoc,
         file: Arc::new(file.to_path_buf()),
     };
+    // before urdf-rs, which reads nested elements recursively
+    xml::check_depth(&doc, crate::limits::MAX_XML_DEPTH)?;
     let root = doc.el(xdoc.root_element());
     if root.name() != "robot" {
         return Err(UrdfError::Urdf {
@@ -182,7 +212,13 @@ pub fn load_from_str(
     model
         .validate()
         .map_err(|e| sources::model_error(e, &doc, &fd, &model, &tree))?;
+    let warnings = model
+        .warnings()
+        .iter()
+        .map(|w| sources::located_warning(w, &doc, &fd, &model, &tree))
+        .collect();
     Ok(UrdfDrive {
+        warnings,
         model,
         robot,
         tree,

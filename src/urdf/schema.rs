@@ -125,7 +125,7 @@ pub(crate) fn attributes_of(tag: &str) -> &'static [&'static str] {
 /// attribute would otherwise be ignored without a word.
 pub(crate) fn check(fd: &El) -> Result<(), UrdfError> {
     fd.only_attributes(&["version", "base_link"])?;
-    if let Some(v) = fd.node.attribute("version") {
+    if let Some(v) = crate::urdf::xml::attr(fd.node, "version") {
         if v.trim() != "1" {
             return Err(fd.bad("version", v, "1 (the only version of the extension)"));
         }

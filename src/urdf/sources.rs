@@ -28,14 +28,14 @@ const RENAMED: [(&str, &str, &str); 8] = [
 fn element_text(e: &El, attrs: &[&str]) -> Place {
     let mut text = format!("<{}", e.name());
     for a in attrs {
-        if let Some(v) = e.node.attribute(*a) {
-            text.push_str(&format!(" {a}=\"{v}\""));
+        if let Some(v) = crate::urdf::xml::attr(e.node, *a) {
+            text.push_str(&format!(" {a}=\"{}\"", crate::limits::shorten(v)));
         }
     }
     text.push('>');
     let at = attrs
         .iter()
-        .find(|a| e.node.attribute(**a).is_some())
+        .find(|a| crate::urdf::xml::attr(e.node, **a).is_some())
         .map_or_else(|| e.at(), |a| e.attr_at(a));
     Place { at, text }
 }
@@ -93,7 +93,7 @@ fn places_of(
         doc.doc
             .root_element()
             .children()
-            .find(|n| n.has_tag_name("joint") && n.attribute("name") == Some(name))
+            .find(|n| n.has_tag_name("joint") && crate::urdf::xml::attr(*n, "name") == Some(name))
             .map(|n| doc.el(n))
     };
     let link_place = |body_link: &str, what: &str| {
@@ -104,7 +104,9 @@ fn places_of(
         doc.doc
             .root_element()
             .children()
-            .find(|n| n.has_tag_name("link") && n.attribute("name") == Some(body_link))
+            .find(|n| {
+                n.has_tag_name("link") && crate::urdf::xml::attr(*n, "name") == Some(body_link)
+            })
             .map(|n| Place {
                 at: doc.at(n),
                 text: format!("the {what} of links [{links}]"),
@@ -149,7 +151,7 @@ fn places_of(
                 p.text = format!(
                     "{} of joint `{}`",
                     p.text,
-                    j.node.attribute("name").unwrap_or("")
+                    crate::urdf::xml::attr(j.node, "name").unwrap_or("")
                 );
                 p
             })),
@@ -166,10 +168,26 @@ fn tree_parent_joint<'n, 'a, 'i>(doc: &'n Doc<'a, 'i>, link: &str) -> Option<El<
         .children()
         .find(|n| {
             n.has_tag_name("joint")
-                && n.children()
-                    .any(|c| c.has_tag_name("child") && c.attribute("link") == Some(link))
+                && n.children().any(|c| {
+                    c.has_tag_name("child") && crate::urdf::xml::attr(c, "link") == Some(link)
+                })
         })
         .map(|n| doc.el(n))
+}
+
+/// A model warning with the place in the file its field comes from
+/// (`drive.urdf:18:5: <screw young_modulus_pa="210">: model field …`).
+pub(crate) fn located_warning(
+    w: &crate::model::ModelWarning,
+    doc: &Doc,
+    fd: &El,
+    model: &DriveModel,
+    tree: &super::Tree,
+) -> String {
+    match places_of(&w.field, doc, fd, model, tree).first() {
+        Some(p) => format!("{}: {}: {w}", p.at, p.text),
+        None => format!("{}: {w}", doc.file_only()),
+    }
 }
 
 /// Wrap a validation error with the places in the file its fields come from.

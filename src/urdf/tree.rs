@@ -169,6 +169,26 @@ impl Tree {
                     });
                 }
             }
+            // principal moments of a real body: each ≤ the sum of the other two
+            let pm = lm.inertia.symmetric_eigenvalues();
+            let sum = pm.sum();
+            if let Some(k) = (0..3).find(|&k| pm[k] > sum - pm[k] + 1e-9 * sum.abs()) {
+                return Err(UrdfError::BadInertial {
+                    at: link_loc(l),
+                    link: l.to_string(),
+                    problem: format!(
+                        "principal inertias [{:.4e}, {:.4e}, {:.4e}] kg·m² violate the triangle \
+                         inequality ({:.4e} > {:.4e} + {:.4e}); expected each principal moment \
+                         ≤ the sum of the other two (no real body has such an inertia)",
+                        pm[0],
+                        pm[1],
+                        pm[2],
+                        pm[k],
+                        pm[(k + 1) % 3],
+                        pm[(k + 2) % 3]
+                    ),
+                });
+            }
             if !(lm.mass.is_finite() && lm.mass >= 0.0) {
                 return Err(UrdfError::BadInertial {
                     at: link_loc(l),

@@ -34,6 +34,37 @@ impl<'a, 'input> Doc<'a, 'input> {
     }
 }
 
+/// The attribute `name` without a namespace: `fd:lead_m` is not `lead_m` (roxmltree's
+/// `attribute("lead_m")` matches the local name in any namespace).
+pub(crate) fn attr<'a>(node: roxmltree::Node<'a, '_>, name: &str) -> Option<&'a str> {
+    node.attributes()
+        .find(|a| a.namespace().is_none() && a.name() == name)
+        .map(|a| a.value())
+}
+
+/// Reject elements nested deeper than `max` (the root element is depth 1), at the first
+/// element that is too deep.
+pub(crate) fn check_depth(doc: &Doc, max: usize) -> Result<(), UrdfError> {
+    // depth by node id, in document order (a parent comes before its children): no recursion
+    let mut depth = vec![0u32; doc.doc.descendants().count() + 1];
+    for n in doc.doc.descendants() {
+        let d = n.parent().map_or(0, |p| depth[p.id().get_usize()] + 1);
+        depth[n.id().get_usize()] = d;
+        // the document node is depth 0, the root element 1
+        if n.is_element() && d as usize > max {
+            return Err(UrdfError::Urdf {
+                at: doc.at(n),
+                message: format!(
+                    "<{}> is nested {d} elements deep; expected at most {max} levels \
+                     (a URDF nests about 5; see docs/limits.md)",
+                    crate::limits::shorten(n.tag_name().name())
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// One element with located attribute readers.
 pub(crate) struct El<'n, 'a, 'input> {
     pub doc: &'n Doc<'a, 'input>,
@@ -42,7 +73,7 @@ pub(crate) struct El<'n, 'a, 'input> {
 
 impl<'n, 'a, 'input> El<'n, 'a, 'input> {
     pub fn name(&self) -> String {
-        self.node.tag_name().name().to_string()
+        crate::limits::shorten(self.node.tag_name().name()).into_owned()
     }
 
     pub fn at(&self) -> Location {
@@ -51,27 +82,29 @@ impl<'n, 'a, 'input> El<'n, 'a, 'input> {
 
     /// The element's tag with its `name` attribute if it has one, e.g. `joint name="table_joint"`.
     pub fn named(&self) -> String {
-        match self.node.attribute("name") {
-            Some(n) => format!("{} name=\"{n}\"", self.name()),
+        match crate::urdf::xml::attr(self.node, "name") {
+            Some(n) => format!("{} name=\"{}\"", self.name(), crate::limits::shorten(n)),
             None => self.name(),
         }
     }
 
     /// The raw attribute, or a `MissingAttribute` error.
     pub fn str(&self, attr: &str, expected: impl Into<String>) -> Result<&'a str, UrdfError> {
-        self.node
-            .attribute(attr)
-            .ok_or_else(|| UrdfError::MissingAttribute {
-                at: self.at(),
-                element: self.name(),
-                attribute: attr.to_string(),
-                expected: expected.into(),
-            })
+        crate::urdf::xml::attr(self.node, attr).ok_or_else(|| UrdfError::MissingAttribute {
+            at: self.at(),
+            element: self.name(),
+            attribute: attr.to_string(),
+            expected: expected.into(),
+        })
     }
 
     /// Where attribute `attr` is written (the element's start if it is absent).
     pub fn attr_at(&self, attr: &str) -> Location {
-        match self.node.attributes().find(|a| a.name() == attr) {
+        match self
+            .node
+            .attributes()
+            .find(|a| a.namespace().is_none() && a.name() == attr)
+        {
             Some(a) => {
                 let p = self.doc.doc.text_pos_at(a.range().start);
                 Location {
@@ -90,7 +123,8 @@ impl<'n, 'a, 'input> El<'n, 'a, 'input> {
             at: self.attr_at(attr),
             element: self.name(),
             attribute: attr.to_string(),
-            value: value.to_string(),
+            // a 20 MB attribute is not echoed in full
+            value: crate::limits::shorten(value).into_owned(),
             expected: expected.into(),
         }
     }
@@ -103,8 +137,7 @@ impl<'n, 'a, 'input> El<'n, 'a, 'input> {
 
     /// An optional number in `range` (`None` if the attribute is absent).
     pub fn opt_f64(&self, attr: &str, range: Range) -> Result<Option<f64>, UrdfError> {
-        self.node
-            .attribute(attr)
+        crate::urdf::xml::attr(self.node, attr)
             .map(|raw| self.parse_f64(attr, raw, range))
             .transpose()
     }
@@ -127,7 +160,7 @@ impl<'n, 'a, 'input> El<'n, 'a, 'input> {
         range: Range,
         nonzero: bool,
     ) -> Result<Option<[f64; 3]>, UrdfError> {
-        let Some(raw) = self.node.attribute(attr) else {
+        let Some(raw) = crate::urdf::xml::attr(self.node, attr) else {
             return Ok(None);
         };
         let expected = || {
@@ -185,7 +218,7 @@ impl<'n, 'a, 'input> El<'n, 'a, 'input> {
             Some(a) => Err(UrdfError::UnknownAttribute {
                 at: self.attr_at(a.name()),
                 element: self.name(),
-                attribute: a.name().to_string(),
+                attribute: crate::limits::shorten(a.name()).into_owned(),
                 expected: allowed.join(", "),
             }),
             None => Ok(()),

@@ -17,7 +17,7 @@ impl Writer<'_, '_, '_> {
         let (Some(node), Some(p)) = (self.child(self.fd, "preload"), &up.preload) else {
             return;
         };
-        if node.attribute("reference_preload_n").is_none()
+        if crate::urdf::xml::attr(node, "reference_preload_n").is_none()
             && p.reference_preload != p.preload + p.residual_preload
         {
             let v = value_at(
@@ -38,7 +38,7 @@ impl Writer<'_, '_, '_> {
         let Some(node) = self.child(self.fd, "effects") else {
             return Err(self.cannot(None, "effects", &Value::Null, "no <effects> element"));
         };
-        let old = node.attribute("enabled").unwrap_or("");
+        let old = crate::urdf::xml::attr(node, "enabled").unwrap_or("");
         let tokens: Vec<&str> = old
             .split(|c: char| c == ',' || c.is_whitespace())
             .filter(|t| !t.is_empty())

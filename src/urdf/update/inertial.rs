@@ -60,7 +60,7 @@ impl Writer<'_, '_, '_> {
             }
         }
         for (node, attr, f) in todo {
-            let Some(raw) = node.attribute(attr) else {
+            let Some(raw) = crate::urdf::xml::attr(node, attr) else {
                 continue;
             };
             // checked by the loader

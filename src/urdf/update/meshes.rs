@@ -35,7 +35,7 @@ impl Writer<'_, '_, '_> {
             .filter(|n| n.has_tag_name("mesh"))
             .collect();
         for m in meshes {
-            let Some(name) = m.attribute("filename") else {
+            let Some(name) = crate::urdf::xml::attr(m, "filename") else {
                 continue;
             };
             let (scheme, f) = match name.strip_prefix("file://") {

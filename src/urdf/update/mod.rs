@@ -238,12 +238,15 @@ impl<'a, 'i> Writer<'_, 'a, 'i> {
             .doc
             .root_element()
             .children()
-            .find(|n| n.has_tag_name("link") && n.attribute("name") == Some(name))
+            .find(|n| n.has_tag_name("link") && crate::urdf::xml::attr(*n, "name") == Some(name))
     }
 
     /// Set attribute `attr` of `node` to `value` (in place, or added after the last attribute).
     pub(super) fn set(&mut self, node: Node, attr: &str, value: String) {
-        match node.attributes().find(|a| a.name() == attr) {
+        match node
+            .attributes()
+            .find(|a| a.namespace().is_none() && a.name() == attr)
+        {
             Some(a) => self.edits.push(Edit {
                 at: a.range_value(),
                 text: value,
