@@ -661,7 +661,7 @@ fn write_outputs(out: &Path, rows: &[Row]) -> Result<(), AnyError> {
         &panels,
     )?;
     let pts = |f: &dyn Fn(&Row) -> (f64, f64)| rows.iter().map(f).collect::<Vec<_>>();
-    report::xy_svg(
+    report::xy_svg_with(
         &out.join("path.svg"),
         "X–Y table: path of the Y table in the plane",
         "X [mm]",
@@ -680,6 +680,7 @@ fn write_outputs(out: &Path, rows: &[Row]) -> Result<(), AnyError> {
                 markers: false,
             },
         ],
+        &report::XyOptions { equal_aspect: true },
     )?;
     Ok(())
 }

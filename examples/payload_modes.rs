@@ -1,7 +1,8 @@
 //! Paper 003's headline result with our model: how the natural frequencies move with the
 //! carriage (table) position and with a heavy payload on the table.
 //!
-//! Paper 003 (`../shared/papers/003_f85dfb7ab2360e51.txt`, Table 2 and Fig. 9, a different and
+//! Paper 003 (*Hybrid model for the analysis of the modal properties of a ball screw vibration
+//! system*, Table 2 and Fig. 9, a different and
 //! larger drive with a 300–500 kg carriage) finds: the first (axial) frequency rises as the
 //! carriage comes closer to the motor-side (fixed) bearing and falls as the load grows (about
 //! 10 %); the coupled axial–torsional frequency depends strongly on position and weakly on

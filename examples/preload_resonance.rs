@@ -1,7 +1,7 @@
 //! Paper 001's headline result with our model: the first axial–torsional resonance of the
 //! default drive vs the preload of its double nut, for the proposed nut model and simpler ones.
 //!
-//! Paper 001 (`../shared/papers/001_6ebe44e5e96e73bb.txt`, Fig. 15) measures the first
+//! Paper 001 (*Dynamic model of a ball screw drive with thrust-induced torque*, Fig. 15) measures the first
 //! resonance of a preloaded ball screw drive for preloads of 0–900 N and compares it with its
 //! proposed model (Hertzian double nut + thrust/torque transmission), a discrete (lumped) model
 //! and a hybrid (FE screw + linear nut spring) model: the frequency rises with preload and the

@@ -13,7 +13,7 @@
 //!   keep the no-op defaults.
 //!
 //! Both consumers (time domain, linear) call these same functions: physics is written once
-//! (`../shared/DESIGN.md`, "one element, two consumers"). `testing::check_tangent` holds force
+//! (the design principle "one element, two consumers"). `testing::check_tangent` holds force
 //! law and tangent together by central differences.
 
 pub mod backlash;

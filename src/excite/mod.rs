@@ -46,7 +46,7 @@
 //!   half-power bandwidth B = 2ζf_n (`H ∝ 1/(B/2 + i(f − f_n))`) that makes the peak bias
 //!   about −(4/3)(Δf/B)² and the coherence about 1 − (4/3)(Δf/B)², for Δf well below B.
 //!   Measured on a 1 %-damped mode with no noise (100 averages): Δf = B/1.7 cuts the peak by
-//!   21–23 % with coherence 0.75–0.80 (the 22 % and 0.78); Δf = B/5 still leaves
+//!   21–23 % with coherence 0.75–0.80 (22 % and 0.78 expected); Δf = B/5 still leaves
 //!   4–5 % and coherence 0.955; Δf = B/10 leaves 1.1 % and 0.99. So the rule "Δf ≤ B/5" holds
 //!   for leakage-free (periodic) excitation, where only the line falling beside the peak
 //!   matters (−1.8 % at Δf = B/5 with the peak midway between lines); random excitation with

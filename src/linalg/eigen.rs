@@ -1,6 +1,6 @@
 //! Generalised symmetric-definite eigenproblem `K φ = λ M φ`, dense.
 //!
-//! Method ("inverted" form, `../shared/CRATES.md` §2, route b2): with a shift `σ ≥ 0` such that
+//! Method ("inverted" form): with a shift `σ ≥ 0` such that
 //! `K + σM` is positive definite (a free structure has singular `K`), factor
 //! `K + σM = L Lᵀ` and solve the standard problem `L⁻¹ M L⁻ᵀ y = μ y`. Then
 //! `λ = 1/μ − σ` and `φ = L⁻ᵀ y / √μ` is mass-normalised (`φᵀ M φ = 1`). The lowest modes are the

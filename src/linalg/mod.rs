@@ -2,7 +2,7 @@
 //! time-domain step ([`matvec`]: the step's matrix–vector products).
 //!
 //! nalgebra 0.35 matrices are the currency of the crate; faer 0.24 does the heavy factorisations
-//! behind these functions (see `../shared/CRATES.md`, section 2: faer's divide-and-conquer
+//! behind these functions (faer's divide-and-conquer
 //! eigen-solver loses the low modes of graded beam matrices on the Cholesky-of-M form, so the
 //! *inverted* form, Cholesky of a shifted K, is used here).
 

@@ -43,6 +43,43 @@ pub enum Quantity {
     },
 }
 
+impl Quantity {
+    /// The SI unit, e.g. `N`, `N·m`, `m`, `rad/s²`.
+    #[must_use]
+    pub fn unit(&self) -> &'static str {
+        match *self {
+            Quantity::Force => "N",
+            Quantity::Torque => "N·m",
+            Quantity::Motion { angular, order } => match (angular, order) {
+                (false, 0) => "m",
+                (false, 1) => "m/s",
+                (false, _) => "m/s²",
+                (true, 0) => "rad",
+                (true, 1) => "rad/s",
+                (true, _) => "rad/s²",
+            },
+        }
+    }
+}
+
+/// The unit of an FRF `output / input`, e.g. `rad/(N·m)`, `m/N`, `(m/s²)/N`: what an axis label
+/// of its magnitude names (`|H| [dB re 1 rad/(N·m)]`).
+#[must_use]
+pub fn frf_unit(input: &Channel, output: &Channel) -> String {
+    let wrap = |u: &str| {
+        if u.contains('/') || u.contains('·') {
+            format!("({u})")
+        } else {
+            u.to_string()
+        }
+    };
+    format!(
+        "{}/{}",
+        wrap(output.quantity.unit()),
+        wrap(input.quantity.unit())
+    )
+}
+
 /// A parsed channel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Channel {
@@ -153,6 +190,12 @@ impl Channel {
         })
     }
 
+    /// The SI unit of the channel's values (see [`Quantity::unit`]).
+    #[must_use]
+    pub fn unit(&self) -> &'static str {
+        self.quantity.unit()
+    }
+
     /// Is this an input (force/torque) channel?
     #[must_use]
     pub fn is_input(&self) -> bool {
@@ -213,6 +256,13 @@ mod tests {
         }
         let c = Channel::parse("table.accel.y").unwrap();
         assert_eq!((c.axis, c.order(), c.is_input()), (1, 2, false));
+        let p = |n: &str| Channel::parse(n).unwrap();
+        assert_eq!(frf_unit(&p("motor.torque"), &p("motor.angle")), "rad/(N·m)");
+        assert_eq!(frf_unit(&p("table.force.x"), &p("table.disp.x")), "m/N");
+        assert_eq!(
+            frf_unit(&p("table.force.y"), &p("table.accel.y")),
+            "(m/s²)/N"
+        );
         for bad in [
             "motor",
             "table.disp",

@@ -21,7 +21,7 @@ use num_complex::Complex64;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
-/// Motion directions a mode is classified by, each the sum of body parts:
+/// Motion directions a mode's kinetic energy is summed over, each the sum of body parts:
 ///
 /// | direction | parts |
 /// |---|---|
@@ -29,17 +29,39 @@ use std::collections::BTreeMap;
 /// | `torsional` | motor rotation, screw torsion |
 /// | `lateral-y` | screw lateral y, table y |
 /// | `lateral-z` | screw lateral z, table z |
-/// | `tilting` | screw bending rotations, table pitch and yaw |
+/// | `tilting` | screw bending rotations, table pitch |
+/// | `yaw` | table yaw (about the vertical) |
 /// | `rocking` | table roll (about the screw axis) |
 ///
-/// A mode whose two largest directions are `axial` and `torsional`, the smaller with at least a
-/// quarter of the energy, is `axial-torsional`.
-pub const DIRECTIONS: [&str; 6] = [
+/// The dominant motion ([`Mode::dominant`]) is the largest direction, with two readings of
+/// the axial–torsional chain (the nut pushes the table on the screw axis, below its centre of
+/// mass, so the table pitches with its axial motion):
+///
+/// * `axial-torsional`: the rotation (motor + screw torsion) and the axial chain (table x +
+///   screw axial + table pitch) each hold at least a fifth of the kinetic energy and together
+///   at least 60 % — the motor turning against the table's inertia through the lead, e.g. the
+///   default drive's 271–308 Hz mode;
+/// * `axial`: otherwise, when the axial chain is the largest group and table x + screw axial
+///   alone hold at least a quarter (a table axial mode with its pitch, e.g. 486–556 Hz).
+pub const DIRECTIONS: [&str; 7] = [
     "axial",
     "torsional",
     "lateral-y",
     "lateral-z",
     "tilting",
+    "rocking",
+    "yaw",
+];
+
+/// Every label [`Mode::dominant`] takes: the [`DIRECTIONS`] and `axial-torsional`.
+pub const DOMINANT_LABELS: [&str; 8] = [
+    "axial-torsional",
+    "axial",
+    "torsional",
+    "lateral-y",
+    "lateral-z",
+    "tilting",
+    "yaw",
     "rocking",
 ];
 
@@ -55,8 +77,37 @@ const PARTS: [(&str, usize); 12] = [
     ("table.z", 3),
     ("table.roll", 5),
     ("table.pitch", 4),
-    ("table.yaw", 4),
+    ("table.yaw", 6),
 ];
+
+/// The dominant-motion label of a mode from its kinetic-energy shares per part (in the order of
+/// `PARTS`), see [`DIRECTIONS`].
+fn dominant_of(parts: &[f64; 12]) -> &'static str {
+    let mut dirs = [0.0f64; 7];
+    for (i, (_, d)) in PARTS.iter().enumerate() {
+        dirs[*d] += parts[i];
+    }
+    let rotation = parts[0] + parts[2]; // motor.rotation, screw.torsion
+    let axial = parts[1] + parts[6]; // screw.axial, table.x
+    let chain = axial + parts[10]; // + table.pitch
+    if rotation.min(chain) >= 0.2 && rotation + chain >= 0.6 {
+        return "axial-torsional";
+    }
+    let (first, largest) = dirs.iter().enumerate().fold(
+        (0, f64::NEG_INFINITY),
+        |(k, a), (i, &v)| {
+            if v > a {
+                (i, v)
+            } else {
+                (k, a)
+            }
+        },
+    );
+    if chain >= largest && axial >= 0.25 {
+        return "axial";
+    }
+    DIRECTIONS[first]
+}
 
 /// Sub-blocks of the screw mass matrix per motion type (axial, lateral y, lateral z, torsion,
 /// bending rotations), for the energy shares.
@@ -89,7 +140,7 @@ pub struct Mode {
     pub damping_ratio: f64,
     /// Damped frequency `Im s / 2π` \[Hz\].
     pub damped_freq_hz: f64,
-    /// Dominant direction (one of [`DIRECTIONS`] or `axial-torsional`).
+    /// Dominant motion, one of [`DOMINANT_LABELS`] (the rule: [`DIRECTIONS`]).
     pub dominant: String,
     /// Kinetic-energy share per direction (sums to 1).
     pub directions: BTreeMap<String, f64>,
@@ -303,26 +354,18 @@ impl LinearSystem {
         }
         let total: f64 = e.iter().sum::<f64>().max(1e-300);
         let mut parts = BTreeMap::new();
-        let mut dirs = [0.0f64; 6];
+        let mut shares = [0.0f64; 12];
+        let mut dirs = [0.0f64; 7];
         for (i, (name, d)) in PARTS.iter().enumerate() {
-            let share = e[i] / total;
-            parts.insert((*name).to_string(), share);
-            dirs[*d] += share;
+            shares[i] = e[i] / total;
+            parts.insert((*name).to_string(), shares[i]);
+            dirs[*d] += shares[i];
         }
         let mut directions = BTreeMap::new();
         for (i, d) in DIRECTIONS.iter().enumerate() {
             directions.insert((*d).to_string(), dirs[i]);
         }
-        let mut idx: Vec<usize> = (0..6).collect();
-        idx.sort_by(|a, b| dirs[*b].total_cmp(&dirs[*a]));
-        let (first, second) = (idx[0], idx[1]);
-        let dominant =
-            if [first, second].contains(&0) && [first, second].contains(&1) && dirs[second] >= 0.25
-            {
-                "axial-torsional".to_string()
-            } else {
-                DIRECTIONS[first].to_string()
-            };
+        let dominant = dominant_of(&shares).to_string();
         (parts, directions, dominant)
     }
 }
@@ -344,4 +387,64 @@ fn factor_checked(v: &DMatrix<Complex64>) -> Option<PartialPivLu<Complex64>> {
         .map(|i| (y[(i, 0)] - x[i]).norm())
         .fold(0.0, f64::max);
     (resid.is_finite() && resid < 1e-8 * scale).then_some(lu)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shares(named: &[(&str, f64)]) -> [f64; 12] {
+        let mut s = [0.0; 12];
+        for (n, v) in named {
+            s[PARTS.iter().position(|(p, _)| p == n).unwrap()] = *v;
+        }
+        s
+    }
+
+    /// The default drive's modes as `feeddrive modes` lists them (shares in %, rounded).
+    #[test]
+    fn labels_name_the_physics_of_the_default_drive() {
+        let cases: [(&[(&str, f64)], &str); 8] = [
+            // 307.5 Hz at 50 mm: the table pitches with the motor's rotation
+            (
+                &[
+                    ("table.pitch", 0.64),
+                    ("motor.rotation", 0.24),
+                    ("screw.torsion", 0.08),
+                ],
+                "axial-torsional",
+            ),
+            // 271.3 Hz at 350 mm
+            (
+                &[
+                    ("motor.rotation", 0.38),
+                    ("table.pitch", 0.37),
+                    ("table.x", 0.14),
+                    ("screw.torsion", 0.08),
+                ],
+                "axial-torsional",
+            ),
+            // 508.3 Hz at 200 mm: table axial with its pitch
+            (&[("table.pitch", 0.50), ("table.x", 0.43)], "axial"),
+            // 1027.5 Hz at 350 mm: the rotor on the coupling against the screw
+            (
+                &[
+                    ("screw.torsion", 0.65),
+                    ("motor.rotation", 0.20),
+                    ("screw.axial", 0.14),
+                ],
+                "torsional",
+            ),
+            (&[("table.yaw", 0.99)], "yaw"),
+            (&[("table.roll", 0.54), ("table.y", 0.21)], "rocking"),
+            (
+                &[("screw.lateral-z", 0.9), ("screw.lateral-y", 0.1)],
+                "lateral-z",
+            ),
+            (&[("screw.tilting", 0.7), ("table.pitch", 0.2)], "tilting"),
+        ];
+        for (named, label) in cases {
+            assert_eq!(dominant_of(&shares(named)), label, "{named:?}");
+        }
+    }
 }

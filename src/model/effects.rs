@@ -1,4 +1,4 @@
-//! The effect vocabulary (`../shared/DESIGN.md`, "Effect vocabulary"): stable identifiers used
+//! The effect vocabulary: stable identifiers used
 //! in model files, the CLI and diagnose output.
 
 use serde::{Deserialize, Serialize};

@@ -2,7 +2,7 @@
 //!
 //! A model comes from a URDF file with a `<feed_drive>` extension ([`crate::urdf`]) or is built in
 //! code; [`DriveModel::validate`] checks every value. The time-domain plugin, the linear analysis
-//! and `diagnose` all read this one object (`../shared/DESIGN.md`, "one element, two consumers").
+//! and `diagnose` all read this one object ("one element, two consumers").
 //!
 //! Frames: screw axis = x, x = 0 at the thrust bearing (motor side), z up. The table position
 //! `x_t` is the nut centre's distance from the thrust bearing.

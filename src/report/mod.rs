@@ -1,12 +1,16 @@
-//! Output for users: data tables (CSV, JSON), Bode plots and modes-vs-position plots (SVG),
+//! Output for users: data tables (CSV, JSON), Bode plots, modes-vs-position plots along mode
+//! branches, x–y and time-history plots (SVG, sharing the conventions of [`axes`]),
 //! written atomically (to a temporary file next to the target, then renamed), so a failed run
 //! never leaves a half-written file.
 
+pub mod axes;
 mod plots;
 mod tables;
 mod timeseries;
 
-pub use plots::{bode_svg, modes_vs_position_svg, xy_svg, BodeSeries, XySeries};
+pub use plots::{
+    bode_svg, modes_vs_position_svg, xy_svg, xy_svg_with, BodeSeries, XyOptions, XySeries,
+};
 pub use tables::{
     frf_csv, frf_rows, modes_json, modes_table, read_frf_csv, FrfRow, ModeEntry, ModesReport,
     PositionModes,

@@ -1,4 +1,4 @@
-//! Tables: the FRF CSV of `../shared/DESIGN.md` ("Measured-data formats"), the modes JSON of
+//! Tables: the FRF CSV (`docs/formats.md`), the modes JSON of
 //! the CLI, and a plain-text modes table.
 
 use super::ReportError;

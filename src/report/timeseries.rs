@@ -1,6 +1,7 @@
 //! Time histories as SVG: stacked panels sharing the time axis (positions, errors, torques of a
 //! simulated move).
 
+use super::axes::{draw_legend, legend_width, tick_label, LegendEntry, Swatch};
 use super::plots::{perr, COLORS};
 use super::ReportError;
 use plotters::prelude::*;
@@ -62,15 +63,36 @@ pub fn time_series_svg(
         }
     }
     let (t0, t1) = (t[0], t[t.len() - 1]);
+    let legends: Vec<Vec<LegendEntry>> = panels
+        .iter()
+        .map(|p| {
+            p.series
+                .iter()
+                .enumerate()
+                .map(|(i, s)| LegendEntry {
+                    label: s.label.clone(),
+                    color: COLORS[i % COLORS.len()],
+                    swatch: if s.dashed {
+                        Swatch::Dashed
+                    } else {
+                        Swatch::Line
+                    },
+                })
+                .collect()
+        })
+        .collect();
+    let lw = legends.iter().map(|l| legend_width(l)).max().unwrap_or(0);
     let mut svg = String::new();
     {
         let height = 40 + 260 * panels.len() as u32;
-        let root = SVGBackend::with_string(&mut svg, (900, height)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (760 + lw, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| perr(path, e))?;
         let root = root
             .titled(title, ("sans-serif", 20))
             .map_err(|e| perr(path, e))?;
-        let areas = root.split_evenly((panels.len(), 1));
+        let (plots, side) = root.split_horizontally(760);
+        let areas = plots.split_evenly((panels.len(), 1));
+        let sides = side.split_evenly((panels.len(), 1));
         for (k, (area, panel)) in areas.iter().zip(panels).enumerate() {
             let (lo, hi) = panel
                 .series
@@ -91,7 +113,9 @@ pub fn time_series_svg(
                 .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
                 .map_err(|e| perr(path, e))?;
             let mut mesh = ch.configure_mesh();
-            mesh.y_desc(panel.y_label.as_str());
+            mesh.y_desc(panel.y_label.as_str())
+                .x_label_formatter(&|x| tick_label(*x))
+                .y_label_formatter(&|y| tick_label(*y));
             if k + 1 == panels.len() {
                 mesh.x_desc("time [s]");
             }
@@ -99,23 +123,15 @@ pub fn time_series_svg(
             for (i, s) in panel.series.iter().enumerate() {
                 let c = COLORS[i % COLORS.len()];
                 let pts: Vec<(f64, f64)> = t.iter().copied().zip(s.y.iter().copied()).collect();
-                let drawn = if s.dashed {
+                if s.dashed {
                     ch.draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2)))
-                        .map_err(|e| perr(path, e))?
+                        .map_err(|e| perr(path, e))?;
                 } else {
                     ch.draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                        .map_err(|e| perr(path, e))?
-                };
-                drawn.label(s.label.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                        .map_err(|e| perr(path, e))?;
+                }
             }
-            ch.configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| perr(path, e))?;
+            draw_legend(&sides[k], &legends[k], 20).map_err(|e| perr(path, e))?;
         }
         root.present().map_err(|e| perr(path, e))?;
     }

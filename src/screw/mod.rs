@@ -33,7 +33,8 @@
 //! * J. S. Przemieniecki, *Theory of Matrix Structural Analysis*, McGraw-Hill 1968.
 //! * G. R. Cowper, "The shear coefficient in Timoshenko's beam theory", J. Appl. Mech. 33 (1966)
 //!   335–340.
-//! * Paper 000 (`../shared/papers/000_7d9a046e8a6ed4fa.txt`), §3.4, Eqs. (2)–(3): the screw of
+//! * Paper 000 (*Research on dynamic performance of feed drive systems by integrating the
+//!   virtual prototype and finite element method*), §3.4, Eqs. (2)–(3): the screw of
 //!   the default drive as 12-DOF Timoshenko elements (its axis is z; ours is x).
 
 mod error;

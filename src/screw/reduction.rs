@@ -17,8 +17,8 @@
 //!   moving).
 //!
 //! `Ψ_c` and `Ψ_a` together make the basis **statically exact** for any combination of bearing
-//! and interface loads, at any nut position, whatever the number of modes: the warning case of
-//! the issue (a Craig–Bampton basis with only the bearing ends as interface gets 4EA/L at a
+//! and interface loads, at any nut position, whatever the number of modes: the classic pitfall
+//! (a Craig–Bampton basis with only the bearing ends as interface gets 4EA/L at a
 //! mid-span nut wrong by 10–20 % with 16–64 modes) cannot occur. `Φ_i` then supplies the
 //! dynamics. Everything but `Ψ_a` is computed once; `Ψ_a` costs one solve with the
 //! pre-factored `K_ii` per load pattern.

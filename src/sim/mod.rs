@@ -29,7 +29,7 @@
 //!   moving base (stacked axes, [`Mount`]).
 //!
 //! Why the drive's forces do not go to Rapier as forces (`add_force`) or as Rapier springs:
-//! measured (rapier3d-f64 0.36.1, `../shared/DESIGN.md`), Rapier's own springs add numerical
+//! measured (rapier3d-f64 0.36.1), Rapier's own springs add numerical
 //! damping ζ ≈ ω·h_sub/2 (2.9 % with 4 substeps at 746 Hz), and a stiff spring applied by
 //! `add_force` once per step pumps energy with more than one substep (ζ = −4.4 %): Rapier
 //! advances a substep as `v += F h/N; x += v h/N`, so a force constant over the step moves the
@@ -52,7 +52,7 @@
 //!    `v_d = (c₊ − c)/h` at its centre of mass and `ω_d = log(R₊ Rᵀ)/h`. The drive's forces
 //!    enter Rapier as this velocity increment (an impulse), not as a force: a force computed
 //!    once per step is spread over Rapier's substeps and pumps energy (ζ = −4.4 % with 4
-//!    substeps at 746 Hz, `../shared/DESIGN.md`); a velocity is integrated by every substep
+//!    substeps at 746 Hz); a velocity is integrated by every substep
 //!    count to the same pose (Rapier integrates a substep as `x += v h/N`, and the rotation
 //!    linearised, exact to `(ω h)³/12` per step: 1e-19 rad for the table's vibration).
 //! 3. `PhysicsPipeline::step`: Rapier moves the bodies and solves their contacts and joints

@@ -3,7 +3,7 @@
 //! The standard part (links, inertials, joints, geometry) is parsed by `urdf-rs`; the file is
 //! first checked for well-formedness with `roxmltree`, which also reads the `<feed_drive>`
 //! extension (urdf-rs drops unknown elements) and gives line:column positions for errors
-//! (`../shared/CRATES.md` §1).
+//! (urdf-rs alone cannot).
 //!
 //! Links joined by fixed joints are merged into one rigid body (mass properties combined by the
 //! parallel-axis theorem): the default drive's ten links become four bodies (frame, motor rotor

@@ -1,5 +1,5 @@
-//! Writing an updated [`DriveModel`] back into the drive file it came from (issue 4: "the
-//! updated model file with the named effect added and its fitted parameters written in").
+//! Writing an updated [`DriveModel`] back into the drive file it came from: the updated model
+//! file with the named effect added and its fitted parameters written in.
 //!
 //! The file's text is kept byte for byte (comments, layout, links, other tools' tags); only the
 //! fields in which the updated model differs from the file's own model are written:
