@@ -17,7 +17,7 @@
 //! * criterion's own benchmarks of the three, one after the other (kept for their statistics
 //!   and history).
 //!
-//! Run: `cargo bench --bench cosim`. Without `--bench` (`cargo test --benches`) the interleaved
+//! Run: `cargo bench --features bench --bench cosim`. Without `--bench` (`cargo test --features bench --benches`) the interleaved
 //! part runs 3 short rounds only, as a smoke test.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -136,7 +136,7 @@ fn sorted(mut v: Vec<f64>) -> Vec<f64> {
     v
 }
 
-/// The positional filter of criterion's command line (`cargo bench --bench cosim -- FILTER`).
+/// The positional filter of criterion's command line (`cargo bench --features bench --bench cosim -- FILTER`).
 fn cli_filter() -> Option<String> {
     const WITH_VALUE: [&str; 19] = [
         "-c",

@@ -1,6 +1,6 @@
 //! The time-domain step's matrix–vector product at the default drive's size (38 × 38, the
 //! stiffness of the reduced model as the matrix): nalgebra's `gemv` (`Generic`) against every
-//! kernel of `feeddrive::linalg::matvec` this CPU runs. Run: `cargo bench --bench matvec`.
+//! kernel of `feeddrive::linalg::matvec` this CPU runs. Run: `cargo bench --features bench --bench matvec`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use feeddrive::linalg::matvec::{self, Kernel};

@@ -8,7 +8,7 @@
 //!   9 dynamic bodies + the frame, 9 impulse joints (6 of them fixed joints).
 //!
 //! It checks the claim that a step with 3 dynamic bodies costs about a third of one with
-//! 8. Run: `cargo bench --bench rapier_step`.
+//! 8. Run: `cargo bench --features bench --bench rapier_step`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use feeddrive::model::samples;

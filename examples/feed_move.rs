@@ -270,13 +270,14 @@ fn main() -> Result<(), AnyError> {
     }
     let s = model.servo.as_ref().ok_or("the model has no servo")?;
     println!(
-        "Feed moves {} → {} mm, servo K_v = {} 1/s, K_p = {} N·m·s/rad, T_n = {:?} s, f_c = {} Hz, \
+        "Feed moves {:.1} → {:.1} mm, servo K_v = {} 1/s, K_p = {} N·m·s/rad, T_n = {}, f_c = {} Hz, \
          T_s = {} s, k_ff = {}, {}",
         START * 1e3,
         (START + STROKE) * 1e3,
         s.position_gain,
         s.velocity_gain,
-        s.velocity_integral_time,
+        s.velocity_integral_time
+            .map_or("none (P velocity loop)".to_string(), |t| format!("{t} s")),
         s.current_bandwidth_hz,
         s.sample_time,
         s.velocity_feedforward,

@@ -11,7 +11,7 @@
 //! coherence 0.93 and was not listed) and its leakage ripple split single peaks in two
 //! (489.8/492.5 Hz at 350 mm against one linear peak at 490.9 Hz).
 //!
-//! Writes `out/sweep/frf_<mm>mm.csv` (time-domain H1 and the linear FRF, DESIGN.md format with
+//! Writes `out/sweep/frf_<mm>mm.csv` (time-domain H1 and the linear FRF, the FRF CSV of docs/formats.md with
 //! an extra `source` column in a second file) and `out/sweep/bode_<mm>mm.svg`, and prints the
 //! peaks per position in the layout of paper 000, Table 2.
 //!

@@ -93,9 +93,13 @@ fn steps(readme: &str) -> (Vec<Step>, Vec<(usize, String)>, Vec<String>) {
     for (lang, first, lines) in blocks(readme) {
         match lang.as_str() {
             "sh" => {
+                // a usage synopsis: `feeddrive CMD [flags]` and indented continuation lines
+                let synopsis = lines.iter().any(|l| l.starts_with("feeddrive "));
                 for (line, command) in commands(first, &lines) {
-                    if command.starts_with("feeddrive ") {
-                        synopses.push((line, command));
+                    if synopsis {
+                        if command.starts_with("feeddrive ") {
+                            synopses.push((line, command));
+                        }
                     } else {
                         steps.push(Step {
                             line,
@@ -162,8 +166,8 @@ fn mask_times(s: &str) -> String {
 
 /// A scratch directory with the repository's input files, as the README's commands expect
 /// them relative to the working directory.
-fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("feeddrive_readme_{}", std::process::id()));
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("feeddrive_{tag}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     for sub in ["urdf", "meshes", "data"] {
@@ -259,7 +263,7 @@ fn every_readme_command_runs_as_written() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
     let (steps, synopses, rust) = steps(&readme);
     assert!(steps.len() >= 5, "found only {} commands", steps.len());
-    let dir = scratch();
+    let dir = scratch("readme");
     let feeddrive = PathBuf::from(env!("CARGO_BIN_EXE_feeddrive"));
     let examples = std::env::var("FEEDDRIVE_README_EXAMPLES").is_ok_and(|v| v == "1");
     let mut ran = 0;
@@ -360,4 +364,66 @@ fn the_extraction_reads_continuations_comments_and_times() {
         words(r#"a --channels "x>y" b"#),
         vec!["a", "--channels", "x>y", "b"]
     );
+}
+
+/// `--help` examples that do not run as written, each with the reason; the test checks that
+/// they still fail, so that a fix shows up here (and the entry is removed).
+const KNOWN_BROKEN_HELP: [(&str, &str); 1] = [(
+    "coupling-compliance=0.6",
+    "the default drive has coupling-compliance switched on, so it is no candidate to hide; \
+     works with --without coupling-compliance (the help should say so)",
+)];
+
+/// The `id=value` examples of `feeddrive help synth` (the `--hide` flag) run: each hides its
+/// effect in a small modal table.
+#[test]
+fn every_hide_example_of_the_synth_help_runs() {
+    let dir = scratch("help");
+    let feeddrive = PathBuf::from(env!("CARGO_BIN_EXE_feeddrive"));
+    let (ok, help, _) = run(&feeddrive, &["help".into(), "synth".into()], &dir);
+    assert!(ok, "{help}");
+    let mut examples: Vec<String> = Vec::new();
+    for w in help.split(|c: char| c.is_whitespace() || c == ',' || c == '(' || c == ')') {
+        let w = w.trim_matches(|c: char| c == '`' || c == '.');
+        if let Some((id, v)) = w.split_once('=') {
+            let id_ok = !id.is_empty()
+                && id
+                    .chars()
+                    .all(|c| c.is_ascii_lowercase() || "-_:.".contains(c));
+            if id_ok && v.parse::<f64>().is_ok() && !examples.contains(&w.to_string()) {
+                examples.push(w.to_string());
+            }
+        }
+    }
+    assert!(examples.len() >= 4, "found only {examples:?} in:\n{help}");
+    for e in &examples {
+        // the level-dependent ones need time-domain data (--levels), minutes each: checked
+        // for the message that says so instead
+        let level_dependent = e.starts_with("coulomb-friction") || e.starts_with("backlash");
+        let args: Vec<String> = [
+            "synth",
+            "--hide",
+            e,
+            "--format",
+            "modal",
+            "--positions-mm",
+            "200",
+            "--out",
+            "out/hide.csv",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let (ok, out, _) = run(&feeddrive, &args, &dir);
+        let broken = KNOWN_BROKEN_HELP.iter().find(|(k, _)| k == e);
+        match (broken, level_dependent) {
+            (Some((_, why)), _) => assert!(
+                !ok,
+                "`--hide {e}` runs now: remove it from KNOWN_BROKEN_HELP ({why})"
+            ),
+            (None, true) => assert!(!ok && out.contains("--levels"), "`--hide {e}`: {out}"),
+            (None, false) => assert!(ok, "`feeddrive synth --hide {e}` of the help fails:\n{out}"),
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

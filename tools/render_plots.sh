@@ -28,7 +28,8 @@ fi
 if [[ $run == 1 ]]; then
     cargo build --release --bins --examples
     fd=target/release/feeddrive
-    "$fd" modes --max-hz 1100 --plot "$dir/modes.svg" >/dev/null
+    # docs/img/modes.png is this one, rendered
+    "$fd" modes --max-hz 1100 --positions-mm 50,100,150,200,250,300,350 --plot "$dir/modes.svg" >/dev/null
     "$fd" frf --input motor.torque --output motor.angle --to-hz 1100 \
         --out "$dir/frf.csv" --plot "$dir/bode.svg"
     "$fd" frf --input table.force.x --output table.accel.x --to-hz 1100 --log \
