@@ -1,14 +1,18 @@
-//! Output for users: data tables (CSV, JSON), Bode plots and modes-vs-position plots (SVG),
+//! Output for users: data tables (CSV, JSON), Bode plots, modes-vs-position plots along mode
+//! branches, x–y and time-history plots (SVG, sharing the conventions of [`axes`]),
 //! written atomically (to a temporary file next to the target, then renamed), so a failed run
 //! never leaves a half-written file.
 
 mod atomic;
+pub mod axes;
 mod plots;
 mod tables;
 mod timeseries;
 
 pub use atomic::{check_outputs, write_atomic, OutputGroup};
-pub use plots::{bode_svg, modes_vs_position_svg, xy_svg, BodeSeries, XySeries};
+pub use plots::{
+    bode_svg, modes_vs_position_svg, xy_svg, xy_svg_with, BodeSeries, XyOptions, XySeries,
+};
 pub use tables::{
     check_frf_rows_finite, frf_csv, frf_rows, modes_json, modes_table, read_frf_csv,
     read_frf_csv_lines, FrfRow, ModeEntry, ModesReport, PositionModes, MAX_ABS_POSITION_M,
