@@ -368,7 +368,7 @@ fn fuzz_frf_and_modal_csv_loaders() {
                 ok = true;
             }
             // the diagnosis reader over the same file: the same verdict on readability
-            match feeddrive::diagnose::measured::load(&[p.clone()], &opts) {
+            match feeddrive::diagnose::measured::load(std::slice::from_ref(&p), &opts) {
                 Ok(mm) => {
                     for md in &mm.modes {
                         assert!(md.freq_hz.is_finite(), "{w2}: mode {} Hz", md.freq_hz);

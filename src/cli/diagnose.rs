@@ -21,9 +21,15 @@ pub struct Args {
     /// Effects to switch off in the baseline, comma separated (e.g. payload-mass).
     #[arg(long, value_delimiter = ',')]
     pub without: Vec<String>,
-    /// Relative frequency tolerance of the model's unmeasured parameters.
-    #[arg(long, default_value_t = 0.012, allow_negative_numbers = true)]
+    /// Independent relative frequency tolerance of the model per mode (reduction error and
+    /// what the parameter scatter does not cover).
+    #[arg(long, default_value_t = 0.003, allow_negative_numbers = true)]
     pub model_tolerance: f64,
+    /// Half-width of the uniform scatter of every unmeasured parameter (stiffnesses,
+    /// masses), the same at every position: enters the features' covariance through the
+    /// model's sensitivities (0: off, then --model-tolerance alone).
+    #[arg(long, default_value_t = 0.03, allow_negative_numbers = true)]
+    pub parameter_scatter: f64,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
@@ -43,8 +49,15 @@ pub fn run(a: Args) -> Result<()> {
     let model_tolerance = a.model_tolerance;
     if !(model_tolerance.is_finite() && model_tolerance > 0.0 && model_tolerance <= 0.5) {
         bail!(
-            "--model-tolerance {}: expected a finite fraction in (0, 0.5] (0.012 is 1.2 %)",
+            "--model-tolerance {}: expected a finite fraction in (0, 0.5] (0.003 is 0.3 %)",
             crate::limits::num(model_tolerance)
+        );
+    }
+    let scatter = a.parameter_scatter;
+    if !(scatter.is_finite() && (0.0..=0.3).contains(&scatter)) {
+        bail!(
+            "--parameter-scatter {}: expected a finite fraction in [0, 0.3] (0.03 is ±3 %)",
+            crate::limits::num(scatter)
         );
     }
     if a.out.is_file() {
@@ -66,6 +79,7 @@ pub fn run(a: Args) -> Result<()> {
     let data = diagnose::measured::load(&a.measured, &identify::IdentifyOptions::default())?;
     let opts = diagnose::DiagnoseOptions {
         model_tolerance,
+        parameter_scatter: scatter,
         ..Default::default()
     };
     let mut d = diagnose::diagnose(&baseline, &data, &opts)?;
@@ -81,7 +95,7 @@ pub fn run(a: Args) -> Result<()> {
         Err(e) => return Err(e.into()),
     }
     note(&format!("wrote {}", a.out.display()));
-    print(&format!(
+    let mut head = format!(
         "verdict: {:?}, effect: {}, gap {:.2} % -> {:.2} % ({} modes at {} positions, {:.1} s)\n",
         d.verdict,
         d.effect,
@@ -90,5 +104,9 @@ pub fn run(a: Args) -> Result<()> {
         d.features,
         data.positions().len(),
         t0.elapsed().as_secs_f64()
-    ))
+    );
+    if let Some(p) = &d.partial {
+        head += &format!("best partial candidate (implausible, not named): {p}\n");
+    }
+    print(&head)
 }

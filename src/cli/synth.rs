@@ -48,6 +48,13 @@ pub struct Args {
     /// Relative noise: of |H| per FRF line (frf), of each frequency (modal).
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pub noise: f64,
+    /// Absolute noise floor of each FRF: standard deviation as a fraction of that FRF's
+    /// maximum (frf); a modal table lists only the modes ≥ 4× above it in some channel.
+    #[arg(long, default_value_t = 0.002, allow_negative_numbers = true)]
+    pub floor: f64,
+    /// Flat modal damping ratio of every elastic mode (default: the model's dampers).
+    #[arg(long, allow_negative_numbers = true)]
+    pub modal_damping: Option<f64>,
     /// Relative scatter of every parameter (uniform ±).
     #[arg(long, default_value_t = 0.03, allow_negative_numbers = true)]
     pub perturb: f64,
@@ -132,7 +139,19 @@ pub fn run(a: Args) -> Result<()> {
     }
     let (from_hz, to_hz, df_hz) = (a.from_hz, a.to_hz, a.df_hz);
     check_band(from_hz, to_hz)?;
-    for (name, v, max) in [("--noise", a.noise, 1.0), ("--perturb", a.perturb, 0.5)] {
+    if let Some(z) = a.modal_damping {
+        if !(z.is_finite() && z > 0.0 && z < 1.0) {
+            bail!(
+                "--modal-damping {}: expected a damping ratio in (0, 1), e.g. 0.015",
+                limits::num(z)
+            );
+        }
+    }
+    for (name, v, max) in [
+        ("--noise", a.noise, 1.0),
+        ("--perturb", a.perturb, 0.5),
+        ("--floor", a.floor, 0.5),
+    ] {
         if !(v.is_finite() && v >= 0.0 && v <= max) {
             bail!(
                 "{name} {}: expected a relative value in [0, {max}]",
@@ -188,6 +207,8 @@ pub fn run(a: Args) -> Result<()> {
         band_hz: (from_hz, to_hz),
         perturb: a.perturb,
         freq_noise: a.noise,
+        floor: a.floor,
+        modal_damping: a.modal_damping,
         seed: a.seed,
         ..Default::default()
     };

@@ -741,7 +741,7 @@ const MASS: Usual = Usual {
 };
 
 fn usual(out: &mut Vec<ModelWarning>, field: &str, v: f64, u: &Usual) {
-    if !(v > 0.0) || (u.lo..=u.hi).contains(&v) {
+    if v.is_nan() || v <= 0.0 || (u.lo..=u.hi).contains(&v) {
         return;
     }
     let side = if v < u.lo { "below" } else { "above" };

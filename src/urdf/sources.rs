@@ -28,14 +28,14 @@ const RENAMED: [(&str, &str, &str); 8] = [
 fn element_text(e: &El, attrs: &[&str]) -> Place {
     let mut text = format!("<{}", e.name());
     for a in attrs {
-        if let Some(v) = crate::urdf::xml::attr(e.node, *a) {
+        if let Some(v) = crate::urdf::xml::attr(e.node, a) {
             text.push_str(&format!(" {a}=\"{}\"", crate::limits::shorten(v)));
         }
     }
     text.push('>');
     let at = attrs
         .iter()
-        .find(|a| crate::urdf::xml::attr(e.node, **a).is_some())
+        .find(|a| crate::urdf::xml::attr(e.node, a).is_some())
         .map_or_else(|| e.at(), |a| e.attr_at(a));
     Place { at, text }
 }

@@ -1,0 +1,103 @@
+//! The diagnosis' rates on realistic synthetic data (`feeddrive::diagnose::trials`): every
+//! hidden effect of the vocabulary at a clear and a marginal size, null data and an effect
+//! outside the vocabulary, each drawn `--draws` times (random scatter, noise, decoys), with an
+//! absolute noise floor and flat modal damping, at 5 positions on 3 channel pairs.
+//!
+//! ```sh
+//! cargo run --release --example diagnose_rates -- --draws 50          # modal tables
+//! cargo run --release --example diagnose_rates -- --draws 10 --frf    # FRFs, identified
+//! ```
+//!
+//! Prints the Markdown table of the README and writes it with every draw's outcome to
+//! `out/diagnose_rates/` (`rates.md`, `outcomes.csv`).
+
+use feeddrive::diagnose::trials::{rate_table, run, standard_cases, Outcome, TrialOptions};
+use feeddrive::model::samples::default_drive;
+use rayon::prelude::*;
+use std::fmt::Write as _;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut draws = 50u64;
+    let mut frf = false;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--draws" => {
+                draws = it
+                    .next()
+                    .and_then(|s| s.parse().ok())
+                    .filter(|&n| n > 0)
+                    .ok_or("--draws: expected a count ≥ 1")?;
+            }
+            "--frf" => frf = true,
+            other => {
+                return Err(format!("unknown argument `{other}`; expected --draws N, --frf").into())
+            }
+        }
+    }
+    let model = default_drive();
+    let cases = standard_cases();
+    let opts = TrialOptions {
+        frf,
+        ..TrialOptions::default()
+    };
+    let jobs: Vec<(usize, u64)> = (0..cases.len())
+        .flat_map(|i| (0..draws).map(move |s| (i, 1000 + s)))
+        .collect();
+    let bar = indicatif::ProgressBar::new(jobs.len() as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} draws, {elapsed} (eta {eta})",
+        )?,
+    );
+    let t0 = std::time::Instant::now();
+    let outcomes: Vec<Outcome> = jobs
+        .par_iter()
+        .map(|&(i, s)| {
+            let o = run(&model, &cases[i], s, &opts).map(|r| r.0);
+            bar.inc(1);
+            o
+        })
+        .collect::<Result<_, _>>()?;
+    bar.finish_and_clear();
+    let table = rate_table(&cases, &outcomes);
+    println!(
+        "{} draws per case, {} data, {:.0} s\n\n{table}",
+        draws,
+        if frf {
+            "FRF (identified)"
+        } else {
+            "modal-table"
+        },
+        t0.elapsed().as_secs_f64()
+    );
+    let dir = std::path::Path::new("out/diagnose_rates");
+    std::fs::create_dir_all(dir)?;
+    let mut csv = String::from(
+        "case,size,seed,decoys,verdict,effect,ambiguous_with,fitted,right,strength_ok\n",
+    );
+    for o in &outcomes {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{:?},{},{},{},{},{}",
+            o.case,
+            o.size.label(),
+            o.seed,
+            o.decoys
+                .iter()
+                .map(|e| e.id())
+                .collect::<Vec<_>>()
+                .join(" "),
+            o.verdict,
+            o.effect,
+            o.ambiguous_with.join(" "),
+            o.fitted.map_or(String::new(), |f| format!("{f:.6}")),
+            o.right,
+            o.strength_ok
+        );
+    }
+    feeddrive::report::write_atomic(&dir.join("rates.md"), table.as_bytes())?;
+    feeddrive::report::write_atomic(&dir.join("outcomes.csv"), csv.as_bytes())?;
+    eprintln!("wrote {}", dir.display());
+    Ok(())
+}
