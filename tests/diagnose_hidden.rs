@@ -42,8 +42,16 @@ fn without(e: Effect) -> DriveModel {
 fn assert_named(d: &Diagnosis, id: &str) {
     assert_eq!(d.verdict, Verdict::Named, "{}", d.evidence.join("\n"));
     assert_eq!(d.effect, id, "{}", d.evidence.join("\n"));
+    // the gap shrinks to what the ±3 % scatter of every parameter leaves: the χ² with the
+    // correlated scatter (not the rms error, which keeps the scatter's part) reaches noise
     let shrink = 1.0 - d.gap_after / d.gap_before;
-    assert!(shrink >= 0.7, "gap shrank by {:.0} % only", shrink * 100.0);
+    assert!(shrink >= 0.5, "gap shrank by {:.0} % only", shrink * 100.0);
+    assert!(
+        d.chi2_after <= d.chi2_threshold,
+        "χ² {:.1} after, threshold {:.1}",
+        d.chi2_after,
+        d.chi2_threshold
+    );
 }
 
 #[test]
@@ -84,13 +92,28 @@ fn a_hidden_coupling_compliance_is_named() {
 
 #[test]
 fn a_recalibrated_parameter_is_named_as_a_parameter() {
-    // coupling 40 % softer than the file says: the form is right, a value is off
+    // coupling 20 % softer than the file says: the form is right, a value is off (within the
+    // ±30 % a catalogue stiffness may plausibly be off)
+    let d = run(
+        &samples::default_drive(),
+        &[("parameter:coupling.torsional_stiffness", 0.8)],
+        15,
+    );
+    assert_named(&d, "parameter:coupling.torsional_stiffness");
+}
+
+#[test]
+fn an_implausible_recalibration_is_unexplained_with_the_partial_candidate() {
+    // coupling 40 % softer: no datasheet tolerance allows it, so the recalibration that fits
+    // is a stand-in (a softer part than the one listed, a flexible hub…), not an explanation
     let d = run(
         &samples::default_drive(),
         &[("parameter:coupling.torsional_stiffness", 0.6)],
         15,
     );
-    assert_named(&d, "parameter:coupling.torsional_stiffness");
+    assert_eq!(d.verdict, Verdict::Unexplained, "{}", d.evidence.join("\n"));
+    let p = d.partial.as_deref().unwrap_or("");
+    assert!(p.starts_with("parameter:coupling.torsional_stiffness"), "{p}");
 }
 
 #[test]
@@ -153,7 +176,7 @@ fn confounded_candidates_with_frequencies_only_are_ambiguous() {
     // equally well
     let base = samples::default_drive();
     let spec = SynthSpec {
-        hidden: vec![("parameter:coupling.torsional_stiffness".into(), 0.7)],
+        hidden: vec![("parameter:coupling.torsional_stiffness".into(), 0.88)],
         seed: 33,
         ..Default::default()
     };
