@@ -63,6 +63,29 @@ pub const MAX_MODEL_ORDER: usize = 200;
 /// Characters of a value echoed in an error message before it is cut with `…`.
 pub const MAX_ECHO_CHARS: usize = 40;
 
+/// Longest attribute value in a drive file (characters): 256, or 4 096 for a mesh
+/// `filename` (a path). Names are echoed in messages, in lists of names; numbers have ~25
+/// characters at most.
+pub const MAX_ATTRIBUTE_CHARS: usize = 256;
+
+/// Items of a list echoed in a message before it ends with `… (N more)`.
+pub const MAX_LIST_ITEMS: usize = 20;
+
+/// A list of names for a message: each cut by [`shorten`], at most [`MAX_LIST_ITEMS`],
+/// joined by `, `.
+#[must_use]
+pub fn list<S: AsRef<str>>(items: &[S]) -> String {
+    let mut out: Vec<String> = items
+        .iter()
+        .take(MAX_LIST_ITEMS)
+        .map(|s| shorten(s.as_ref()).into_owned())
+        .collect();
+    if items.len() > MAX_LIST_ITEMS {
+        out.push(format!("… ({} more)", items.len() - MAX_LIST_ITEMS));
+    }
+    out.join(", ")
+}
+
 /// `s` as echoed in a message: the first [`MAX_ECHO_CHARS`] characters and `…` (with the
 /// total length) when it is longer.
 #[must_use]

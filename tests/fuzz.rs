@@ -78,6 +78,19 @@ fn bounded<T: Send + 'static>(
     }
 }
 
+/// The start and end of a long message.
+fn short(s: &str) -> String {
+    let c: Vec<char> = s.chars().collect();
+    if c.len() <= 400 {
+        return s.to_string();
+    }
+    format!(
+        "{} […] {}",
+        c[..300].iter().collect::<String>(),
+        c[c.len() - 100..].iter().collect::<String>()
+    )
+}
+
 fn interesting(rng: &mut Rng, old: &str) -> String {
     let scaled = |k: f64| {
         old.trim()
@@ -85,7 +98,7 @@ fn interesting(rng: &mut Rng, old: &str) -> String {
             .map(|v| format!("{}", v * k))
             .unwrap_or_else(|_| "1".into())
     };
-    match rng.below(16) {
+    match rng.below(18) {
         0 => String::new(),
         1 => "0".into(),
         2 => "-1".into(),
@@ -101,6 +114,9 @@ fn interesting(rng: &mut Rng, old: &str) -> String {
         12 => scaled(1e-3),
         13 => "18446744073709551616".into(),
         14 => "-0".into(),
+        // plausible changes, so that some mutants load and reach the linear analysis
+        15 => scaled(1.5),
+        16 => scaled(0.7),
         _ => format!("{old}{old}"),
     }
 }
@@ -191,7 +207,7 @@ fn check_model(model: &feeddrive::model::DriveModel, what: &str) {
 #[test]
 fn fuzz_urdf_loader_on_both_shipped_drives() {
     let t0 = Instant::now();
-    let n = cases(150);
+    let n = cases(400);
     let mut accepted = 0;
     for (path, text) in shipped_urdfs() {
         let dir = path.parent().unwrap().to_path_buf();
@@ -223,7 +239,12 @@ fn fuzz_urdf_loader_on_both_shipped_drives() {
                             s.contains("mutant.urdf"),
                             "{w2}: the error names no file: {s}"
                         );
-                        assert!(s.len() < 4000, "{w2}: a {} character message", s.len());
+                        assert!(
+                            s.len() < 4000,
+                            "{w2}: a {} character message: {}",
+                            s.len(),
+                            short(&s)
+                        );
                         false
                     }
                 },
@@ -319,7 +340,7 @@ fn fuzz_frf_and_modal_csv_loaders() {
     let t0 = Instant::now();
     let dir = std::env::temp_dir().join(format!("feeddrive-fuzz-csv-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let n = cases(150);
+    let n = cases(400);
     let (frf, modal) = (frf_text(), modal_text());
     let mut accepted = 0;
     for seed in 0..n as u64 {
@@ -368,7 +389,7 @@ fn fuzz_frf_and_modal_csv_loaders() {
                 ok = true;
             }
             // the diagnosis reader over the same file: the same verdict on readability
-            match feeddrive::diagnose::measured::load(&[p.clone()], &opts) {
+            match feeddrive::diagnose::measured::load(std::slice::from_ref(&p), &opts) {
                 Ok(mm) => {
                     for md in &mm.modes {
                         assert!(md.freq_hz.is_finite(), "{w2}: mode {} Hz", md.freq_hz);
@@ -380,7 +401,12 @@ fn fuzz_frf_and_modal_csv_loaders() {
                         s.contains(&format!("{kind}_{seed}.csv")),
                         "{w2}: no file named: {s}"
                     );
-                    assert!(s.len() < 4000, "{w2}: {} characters", s.len());
+                    assert!(
+                        s.len() < 4000,
+                        "{w2}: {} characters: {}",
+                        s.len(),
+                        short(&s)
+                    );
                 }
             }
             ok
@@ -496,7 +522,7 @@ fn fuzz_cli_black_box() {
         ("--model-tolerance", 4),
         ("--df-hz", 5),
     ];
-    let n = cases(40);
+    let n = cases(60);
     let mut rng = Rng(12);
     for _ in 0..n {
         let (opt, k) = opts[rng.below(opts.len())];
@@ -513,7 +539,7 @@ fn fuzz_cli_black_box() {
     }
     // mutated model and data files
     let urdfs = shipped_urdfs();
-    for seed in 0..cases(20) as u64 {
+    for seed in 0..cases(30) as u64 {
         let mut rng = Rng(seed + 500);
         let (_, t) = &urdfs[(seed % 2) as usize];
         let m = mutate_xml(&mut rng, t);

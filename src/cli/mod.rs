@@ -83,6 +83,21 @@ pub fn message(e: &anyhow::Error) -> String {
         }
         s.push_str(&t);
     }
+    // last resort against a huge value echoed whole (a 50 000-character channel name):
+    // a word longer than 200 characters is cut
+    if s.split(' ').any(|w| w.chars().count() > 200) {
+        s = s
+            .split(' ')
+            .map(|w| {
+                if w.chars().count() > 200 {
+                    crate::limits::shorten(w).into_owned()
+                } else {
+                    w.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(" ");
+    }
     s
 }
 
@@ -105,5 +120,23 @@ pub fn main() -> ExitCode {
             common::note(&format!("error: {}", message(&e)));
             ExitCode::from(2)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_skip_quoted_causes_and_cut_huge_words() {
+        #[derive(Debug, thiserror::Error)]
+        #[error("outer: {0}")]
+        struct Outer(#[source] std::io::Error);
+        let io = std::io::Error::other("disk full");
+        let e = anyhow::Error::new(Outer(io)).context("writing x.csv");
+        assert_eq!(message(&e), "writing x.csv: outer: disk full");
+        let e = anyhow::anyhow!("bad channel {}", "x".repeat(5000));
+        let m = message(&e);
+        assert!(m.len() < 100 && m.ends_with("(5000 characters)"), "{m}");
     }
 }

@@ -59,7 +59,7 @@ pub(crate) fn modal_table_from_text(
     let missing = |name: &str| {
         file_err(format!(
             "the header has no `{name}` column; expected position_m,mode,freq_hz[,damping_ratio], found `{}`",
-            header.iter().collect::<Vec<_>>().join(",")
+            crate::limits::shorten(&header.iter().collect::<Vec<_>>().join(","))
         ))
     };
     let c_pos = col("position_m").ok_or_else(|| missing("position_m"))?;

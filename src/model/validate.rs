@@ -741,7 +741,7 @@ const MASS: Usual = Usual {
 };
 
 fn usual(out: &mut Vec<ModelWarning>, field: &str, v: f64, u: &Usual) {
-    if !(v > 0.0) || (u.lo..=u.hi).contains(&v) {
+    if v.is_nan() || v <= 0.0 || (u.lo..=u.hi).contains(&v) {
         return;
     }
     let side = if v < u.lo { "below" } else { "above" };
@@ -888,7 +888,7 @@ mod tests {
         let e = invalid(|m| m.screw.elements = 1);
         assert!(
             e.to_string()
-                .contains("`screw.elements` = 1: expected an integer ≥ 2"),
+                .contains("`screw.elements` = 1: expected an integer in [2, 400]"),
             "{e}"
         );
         let e = invalid(|m| m.nut.ball_sets[0].flank = 0);

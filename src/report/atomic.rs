@@ -126,6 +126,20 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    if grouped {
+        let twice = GROUP.with(|g| {
+            g.borrow()
+                .as_ref()
+                .is_some_and(|s| s.files.iter().any(|(_, t)| t == path))
+        });
+        if twice {
+            // the same target twice in one group: the staged first version stays staged
+            return Err(ReportError::Output {
+                file: path.to_path_buf(),
+                problem: "is written twice by this command; expected distinct output files".into(),
+            });
+        }
+    }
     let write = || -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(contents)?;
@@ -136,23 +150,11 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), ReportError> {
         return Err(err(e));
     }
     if grouped {
-        let twice = GROUP.with(|g| {
-            let mut g = g.borrow_mut();
-            let s = g.as_mut().expect("the group is open");
-            if s.files.iter().any(|(_, t)| t == path) {
-                true
-            } else {
+        GROUP.with(|g| {
+            if let Some(s) = g.borrow_mut().as_mut() {
                 s.files.push((tmp.clone(), path.to_path_buf()));
-                false
             }
         });
-        if twice {
-            // the same target twice in one group: the staged first version stays staged
-            return Err(ReportError::Output {
-                file: path.to_path_buf(),
-                problem: "is written twice by this command; expected distinct output files".into(),
-            });
-        }
         return Ok(());
     }
     std::fs::rename(&tmp, path).map_err(|e| {

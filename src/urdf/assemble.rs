@@ -16,7 +16,7 @@ pub(crate) struct Places<'x> {
 fn sorted_names<'r>(names: impl Iterator<Item = &'r str>) -> String {
     let mut v: Vec<&str> = names.collect();
     v.sort_unstable();
-    v.join(", ")
+    crate::limits::list(&v)
 }
 
 /// Every link and joint the extension names exists (checked before the tree is built, so that a
@@ -222,7 +222,7 @@ pub(crate) fn model(
                  model (only the motor rotor `{}`, the screw `{}` and the table `{}` move); \
                  expected a fixed joint (the links are then merged into their parent's body) \
                  or the links removed",
-                body.links.join(", "),
+                crate::limits::list(&body.links),
                 crate::limits::num(body.mass.mass),
                 ext.motor_link.name,
                 ext.screw_link.name,

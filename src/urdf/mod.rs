@@ -174,6 +174,7 @@ pub fn load_from_str(
     };
     // before urdf-rs, which reads nested elements recursively
     xml::check_depth(&doc, crate::limits::MAX_XML_DEPTH)?;
+    xml::check_attribute_lengths(&doc)?;
     let root = doc.el(xdoc.root_element());
     if root.name() != "robot" {
         return Err(UrdfError::Urdf {

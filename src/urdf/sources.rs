@@ -28,14 +28,14 @@ const RENAMED: [(&str, &str, &str); 8] = [
 fn element_text(e: &El, attrs: &[&str]) -> Place {
     let mut text = format!("<{}", e.name());
     for a in attrs {
-        if let Some(v) = crate::urdf::xml::attr(e.node, *a) {
+        if let Some(v) = crate::urdf::xml::attr(e.node, a) {
             text.push_str(&format!(" {a}=\"{}\"", crate::limits::shorten(v)));
         }
     }
     text.push('>');
     let at = attrs
         .iter()
-        .find(|a| crate::urdf::xml::attr(e.node, **a).is_some())
+        .find(|a| crate::urdf::xml::attr(e.node, a).is_some())
         .map_or_else(|| e.at(), |a| e.attr_at(a));
     Place { at, text }
 }
@@ -99,7 +99,7 @@ fn places_of(
     let link_place = |body_link: &str, what: &str| {
         let links = tree
             .body_of(body_link)
-            .map(|b| tree.bodies[b].links.join(", "))
+            .map(|b| crate::limits::list(&tree.bodies[b].links))
             .unwrap_or_default();
         doc.doc
             .root_element()

@@ -73,7 +73,7 @@ impl Tree {
         let available = || {
             let mut v: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
             v.sort_unstable();
-            v.join(", ")
+            crate::limits::list(&v)
         };
         let mut parent_of: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
         for j in &robot.joints {
@@ -113,7 +113,7 @@ impl Tree {
                     "{} links are no joint's child ([{}]); expected exactly one root link (the \
                      frame), every other link being the child of one joint",
                     roots.len(),
-                    roots.join(", ")
+                    crate::limits::list(&roots)
                 ),
             });
         }
@@ -218,7 +218,7 @@ impl Tree {
                 message: format!(
                     "links [{}] are not connected to the root link `{}`: their joints form a \
                      loop; expected a tree of joints",
-                    unreached.join(", "),
+                    crate::limits::list(&unreached),
                     roots[0]
                 ),
             });
@@ -232,7 +232,7 @@ impl Tree {
                     problem: format!(
                         "the moving body made of links [{}] has a total mass of {} kg (no \
                          <inertial>, or <mass value=\"0\">); expected a mass > 0",
-                        b.links.join(", "),
+                        crate::limits::list(&b.links),
                         b.mass.mass
                     ),
                 });
@@ -247,7 +247,7 @@ impl Tree {
                         "the moving body made of links [{}] has principal inertias [{:.3e}, \
                          {:.3e}, {:.3e}] kg·m² about its centre of mass; expected all > 0 \
                          (Rapier would lock a rotation with zero inertia)",
-                        b.links.join(", "),
+                        crate::limits::list(&b.links),
                         eig[0],
                         eig[1],
                         eig[2]

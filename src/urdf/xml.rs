@@ -42,6 +42,29 @@ pub(crate) fn attr<'a>(node: roxmltree::Node<'a, '_>, name: &str) -> Option<&'a 
         .map(|a| a.value())
 }
 
+/// Reject attribute values longer than [`crate::limits::MAX_ATTRIBUTE_CHARS`] (a mesh
+/// `filename` 4 096), so that names echoed in messages stay short.
+pub(crate) fn check_attribute_lengths(doc: &Doc) -> Result<(), UrdfError> {
+    let max = crate::limits::MAX_ATTRIBUTE_CHARS;
+    for n in doc.doc.descendants().filter(|n| n.is_element()) {
+        for a in n.attributes() {
+            let limit = if a.name() == "filename" { 4096 } else { max };
+            let len = a.value().chars().count();
+            if len > limit {
+                return Err(doc.el(n).bad(
+                    a.name(),
+                    a.value(),
+                    format!(
+                        "at most {limit} characters (this one has {len}; names and numbers are \
+                         short; see docs/limits.md)"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Reject elements nested deeper than `max` (the root element is depth 1), at the first
 /// element that is too deep.
 pub(crate) fn check_depth(doc: &Doc, max: usize) -> Result<(), UrdfError> {
