@@ -203,33 +203,6 @@ pub(crate) fn model(
     let motor_b = d.driven(&ext.motor_link, &ext.motor_joint, false)?;
     let screw_b = d.driven(&ext.screw_link, &ext.screw_joint, false)?;
     let table_b = d.driven(&ext.table_link, &ext.table_joint, true)?;
-    // every moving body is the motor rotor, the screw or the table: any other would be
-    // silently left out of the model
-    if let Some(b) = (1..tree.bodies.len()).find(|b| ![motor_b, screw_b, table_b].contains(b)) {
-        let body = &tree.bodies[b];
-        let j = body.joint.as_deref().unwrap_or("");
-        let jt = robot
-            .joints
-            .iter()
-            .find(|x| x.name == j)
-            .map_or("?", |x| type_name(&x.joint_type));
-        return Err(UrdfError::BadJoint {
-            at: (places.joint)(j),
-            joint: j.to_string(),
-            referenced_by: format!("link `{}`", body.root),
-            problem: format!(
-                "it is a {jt} joint, so links [{}] ({} kg) form a moving body the drive does not \
-                 model (only the motor rotor `{}`, the screw `{}` and the table `{}` move); \
-                 expected a fixed joint (the links are then merged into their parent's body) \
-                 or the links removed",
-                crate::limits::list(&body.links),
-                crate::limits::num(body.mass.mass),
-                ext.motor_link.name,
-                ext.screw_link.name,
-                ext.table_link.name
-            ),
-        });
-    }
     let tj = d.joint(&ext.table_joint.name);
     // The table frame (the nut centre) in the screw frame: on the axis, x = table position.
     let tp = tree.bodies[screw_b].world.inverse() * tree.bodies[table_b].world.translation.vector;
@@ -285,6 +258,33 @@ pub(crate) fn model(
         carriages.push(CarriageSpec {
             link: c.name.clone(),
             position: p.translation.vector,
+        });
+    }
+    // every moving body is the motor rotor, the screw or the table: any other would be
+    // silently left out of the model
+    if let Some(b) = (1..tree.bodies.len()).find(|b| ![motor_b, screw_b, table_b].contains(b)) {
+        let body = &tree.bodies[b];
+        let j = body.joint.as_deref().unwrap_or("");
+        let jt = robot
+            .joints
+            .iter()
+            .find(|x| x.name == j)
+            .map_or("?", |x| type_name(&x.joint_type));
+        return Err(UrdfError::BadJoint {
+            at: (places.joint)(j),
+            joint: j.to_string(),
+            referenced_by: format!("link `{}`", body.root),
+            problem: format!(
+                "it is a {jt} joint, so links [{}] ({} kg) form a moving body the drive does not \
+                 model (only the motor rotor `{}`, the screw `{}` and the table `{}` move); \
+                 expected a fixed joint (the links are then merged into their parent's body) \
+                 or the links removed",
+                crate::limits::list(&body.links),
+                crate::limits::num(body.mass.mass),
+                ext.motor_link.name,
+                ext.screw_link.name,
+                ext.table_link.name
+            ),
         });
     }
     Ok(DriveModel {
