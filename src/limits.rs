@@ -96,12 +96,12 @@ pub fn shorten(s: &str) -> Cow<'_, str> {
     }
 }
 
-/// A number as echoed in a message: plain for ordinary magnitudes, in exponent notation
-/// (`1e300`, not 301 digits) for very large or very small ones.
+/// A number as echoed in a message: plain from 1e-5 to 1e6, in exponent notation outside
+/// (`1e300`, not 301 digits; `1.37e8`).
 #[must_use]
 pub fn num(v: f64) -> String {
     let a = v.abs();
-    if v.is_finite() && a != 0.0 && !(1e-5..1e15).contains(&a) {
+    if v.is_finite() && a != 0.0 && !(1e-5..1e6).contains(&a) {
         format!("{v:e}")
     } else {
         format!("{v}")
@@ -204,7 +204,8 @@ mod tests {
         );
         assert_eq!(num(1e300), "1e300");
         assert_eq!(num(0.6), "0.6");
-        assert_eq!(num(-2.1e11), "-210000000000");
+        assert_eq!(num(-2.1e11), "-2.1e11");
+        assert_eq!(num(6500.0), "6500");
     }
 
     #[test]

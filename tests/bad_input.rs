@@ -224,7 +224,7 @@ fn no_hang_on_absurd_frequency_ranges() {
             "--out",
             csv.to_str().unwrap(),
         ],
-        &["--from-hz 1e-300", "[0.001, 1000000] Hz"],
+        &["--from-hz 1e-300", "[0.001, 1e6] Hz"],
     );
     fails(
         &[
@@ -680,17 +680,17 @@ fn messages_name_file_line_and_value_once() {
         &["--model-tolerance -0.01", "expected a finite fraction"],
     );
     fails(
-        &["modes", "--positions-mm", "-50"],
+        &["modes", "--positions-mm", "-50,200"],
         &["--positions-mm -50", "outside the travel"],
     );
-    // the eigen-solver failure names the file
+    // the eigen-solver failure names the file, the position and the likely attribute
     let soft = d.join("soft.urdf");
     std::fs::write(
         &soft,
         edit(
             &text,
-            "young_modulus_pa=\"2.1e11\"",
-            "young_modulus_pa=\"1e-3\"",
+            "density_kg_per_m3=\"7850\"",
+            "density_kg_per_m3=\"1e-12\"",
         )
         .replace(
             "../meshes/",
@@ -698,9 +698,20 @@ fn messages_name_file_line_and_value_once() {
         ),
     )
     .unwrap();
-    let (out, err) = run(&["modes", "--model", soft.to_str().unwrap()]);
-    assert!(err.contains("soft.urdf"), "{err}");
-    if !out.status.success() {
-        assert_eq!(out.status.code(), Some(2));
-    }
+    let e = fails(
+        &["modes", "--model", soft.to_str().unwrap()],
+        &[
+            "soft.urdf: the linear model at x_t = 50 mm",
+            "likely cause: screw.density",
+            "not positive definite",
+        ],
+    );
+    assert_says(
+        &e,
+        &[
+            "warning: ",
+            "density_kg_per_m3=\"1e-12\"",
+            "far below the usual range",
+        ],
+    );
 }

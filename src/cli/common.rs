@@ -20,7 +20,7 @@ pub struct ModelArgs {
         long,
         value_delimiter = ',',
         default_value = "50,200,350",
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub positions_mm: Vec<f64>,
     /// Use the unreduced screw FE model (slow; a reference for the reduction).
@@ -176,16 +176,25 @@ pub(crate) fn drive(m: &ModelArgs) -> Result<(LinearDrive, Vec<f64>)> {
         ScrewBasisKind::Reduced
     };
     let d = LinearDrive::new(&model, &LinearOptions { basis })
-        .with_context(|| format!("{}: building the linear model", m.model.display()))?;
+        .with_context(|| linear_context(&m.model, &model, xs[0]))?;
     Ok((d, xs))
 }
 
-/// Where a failure of the linear analysis most likely comes from, for the error message.
-pub(crate) fn linear_context(model: &Path, x_m: f64) -> String {
+/// Where a failure of the linear analysis most likely comes from, for the error message:
+/// the file, the position and the model values that are far outside their usual range.
+pub(crate) fn linear_context(model_file: &Path, model: &DriveModel, x_m: f64) -> String {
+    let odd: Vec<String> = model.warnings().into_iter().map(|w| w.field).collect();
     format!(
-        "{}: the linear model at x_t = {} mm (check the stiffness, mass and damping values the \
-         error names, and the warnings above)",
-        model.display(),
-        limits::num(x_m * 1e3)
+        "{}: the linear model at x_t = {} mm ({})",
+        model_file.display(),
+        limits::num(x_m * 1e3),
+        if odd.is_empty() {
+            "no value is outside its usual range; check the stiffness and mass values".into()
+        } else {
+            format!(
+                "likely cause: {}, far outside the usual range (see the warnings)",
+                limits::list(&odd)
+            )
+        }
     )
 }

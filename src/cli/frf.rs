@@ -71,7 +71,7 @@ pub fn run(a: Args) -> Result<()> {
     for &x in &xs {
         rows.extend(
             d.frf_table(&ci, &co, &[x], &f)
-                .with_context(|| linear_context(&a.m.model, x))?,
+                .with_context(|| linear_context(&a.m.model, d.model(), x))?,
         );
     }
     report::check_frf_rows_finite(&rows, &a.out)?;

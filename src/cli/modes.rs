@@ -38,7 +38,7 @@ pub fn run(a: Args) -> Result<()> {
     for &x in &xs {
         let one = d
             .modes_report(&[x], a.max_hz)
-            .with_context(|| linear_context(&a.m.model, x))?;
+            .with_context(|| linear_context(&a.m.model, d.model(), x))?;
         r.model = one.model;
         r.coordinates = one.coordinates;
         r.positions.extend(one.positions);

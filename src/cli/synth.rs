@@ -30,7 +30,7 @@ pub struct Args {
         long,
         value_delimiter = ',',
         default_value = "50,200,350",
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub positions_mm: Vec<f64>,
     /// `frf` (FRF CSV on the standard channel pairs) or `modal` (modal table).
@@ -59,7 +59,7 @@ pub struct Args {
     /// (lines every 4.9 Hz, the test's resolution; `--df-hz` does not apply). Needed for
     /// the level-dependent effects: `--hide coulomb-friction=30` [guideway Coulomb force,
     /// N], `--hide backlash=2e-6` [dead band, m].
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub levels: Vec<f64>,
     /// Channel pairs `input>output`, comma separated (default: motor.torque>motor.angle
     /// and table.force.{x,y,z}>table.disp.{x,y,z}). With `--levels` each pair is excited at

@@ -733,6 +733,12 @@ const STIFFNESS: Usual = Usual {
     unit: "N/m",
     slips: &[(1e6, "N/µm"), (1e3, "N/mm")],
 };
+const TORSION: Usual = Usual {
+    lo: 10.0,
+    hi: 1e8,
+    unit: "N·m/rad",
+    slips: &[(1e-3, "N·mm/rad")],
+};
 const MASS: Usual = Usual {
     lo: 0.05,
     hi: 1e4,
@@ -829,6 +835,12 @@ impl DriveModel {
             &STIFFNESS,
         );
         usual(&mut w, "table.mass.mass", self.table.mass.mass, &MASS);
+        usual(
+            &mut w,
+            "coupling.torsional_stiffness",
+            self.coupling.torsional_stiffness,
+            &TORSION,
+        );
         // angles are written in degrees: a value below ~1.6 "degrees" is most likely radians
         for (field, a) in [
             ("nut.contact_angle", n.contact_angle),
@@ -873,7 +885,7 @@ mod tests {
         assert_eq!(e.fields(), ["nut.ball_stiffness"]);
         assert_eq!(
             e.to_string(),
-            "model field `nut.ball_stiffness` = -137000000: expected a finite number > 0"
+            "model field `nut.ball_stiffness` = -1.37e8: expected a finite number > 0"
         );
         let e = invalid(|m| m.screw.poisson_ratio = f64::NAN);
         assert!(
