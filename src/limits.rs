@@ -19,8 +19,9 @@ pub const MAX_XML_DEPTH: usize = 100;
 /// Most XML nodes (elements, text, comments) in a drive file: 1 000 000.
 pub const MAX_XML_NODES: u32 = 1_000_000;
 
-/// Most screw finite elements: 400 (2 406 DOFs; the full model's dense eigenproblem then
-/// takes ~1 min and ~0.5 GB; the default drive uses 40, converged to 0.3 %).
+/// Most screw finite elements: 400 (2 406 DOFs: `modes` at one position takes 12 s, with
+/// `--full` 1 min of CPU, measured in a debug build; the default drive uses 40, converged to
+/// 0.3 %).
 pub const MAX_SCREW_ELEMENTS: usize = 400;
 
 /// Most fixed-interface modes of the reduced screw: 200 (the default is 16).
