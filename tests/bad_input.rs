@@ -342,6 +342,21 @@ fn silent_acceptances_are_errors_or_warnings() {
         &["big.csv:102:", "1e300"],
     );
     assert!(!d.join("dg").exists());
+    // … and one merely far above the rest of its FRF
+    std::fs::write(
+        &big,
+        with_line(&csv, 102, |l| {
+            let mut f: Vec<&str> = l.split(',').collect();
+            f[5] = "-1e25";
+            f.join(",")
+        }),
+    )
+    .unwrap();
+    fails(
+        &["identify", "--measured", b],
+        &["big.csv:102:", "|H| = 1e25", "times the median"],
+    );
+    assert!(!d.join("dg").exists());
     // damping 1e300 on any damper, and a merely huge one (every mode overdamped)
     let e = load_err(&edit(
         &text,

@@ -40,6 +40,11 @@ pub fn frf_csv(rows: &[FrfRow]) -> String {
 /// most; the bound keeps a mistyped `1e300` out of file names and sums).
 pub const MAX_ABS_POSITION_M: f64 = 100.0;
 
+/// Largest ratio of one FRF value's magnitude to the median magnitude of its FRF: 1e9. A
+/// resonance of ζ = 0.05 % over a mass line across three decades stays below 1e7; a value
+/// beyond is a typo that would ruin the fit of its channel.
+pub const MAX_OUTLIER_RATIO: f64 = 1e9;
+
 /// Fewest lines of one FRF (position and channel pair) in a file: 4. Fewer lines are most
 /// likely a mistyped `position_m` or channel name on a few rows.
 pub const MIN_LINES_PER_FRF: usize = 4;
@@ -149,6 +154,9 @@ pub(crate) fn frf_rows_from_text(
     type Key = (i64, String, String, Option<u64>);
     let mut last: std::collections::HashMap<Key, (f64, u64, usize)> =
         std::collections::HashMap::new();
+    // |H| and file line of every row, per FRF (for the outlier check)
+    let mut mags: std::collections::HashMap<Key, Vec<(f64, u64)>> =
+        std::collections::HashMap::new();
     let mut record = csv::StringRecord::new();
     loop {
         let more = r.read_record(&mut record).map_err(|e| {
@@ -213,6 +221,9 @@ pub(crate) fn frf_rows_from_text(
             output.to_string(),
             level,
         );
+        mags.entry(key.clone())
+            .or_default()
+            .push((re.hypot(im), line));
         match last.get_mut(&key) {
             Some((f_prev, l_prev, n)) => {
                 if freq_hz <= *f_prev {
@@ -259,6 +270,36 @@ pub(crate) fn frf_rows_from_text(
         return Err(read_error(
             path,
             format!("no data rows after the header; expected lines of {EXPECTED}"),
+        ));
+    }
+    // one value many orders above the rest of its FRF: a typo, which would ruin the fit of
+    // the channel instead of being reported
+    let mut worst: Option<(u64, f64, f64)> = None;
+    for v in mags.values() {
+        let mut m: Vec<f64> = v.iter().map(|x| x.0).filter(|x| *x > 0.0).collect();
+        if m.len() < MIN_LINES_PER_FRF {
+            continue;
+        }
+        m.sort_by(f64::total_cmp);
+        let median = m[m.len() / 2];
+        for &(x, l) in v {
+            if x > MAX_OUTLIER_RATIO * median && worst.is_none_or(|w| l < w.0) {
+                worst = Some((l, x, median));
+            }
+        }
+    }
+    if let Some((l, x, median)) = worst {
+        return Err(line_error(
+            path,
+            l,
+            format!(
+                "|H| = {} is {:.1e} times the median {:.3e} of its FRF; expected a measured \
+                 value (at most {} times the median; a typo in re or im?)",
+                crate::limits::num(x),
+                x / median,
+                median,
+                crate::limits::num(MAX_OUTLIER_RATIO)
+            ),
         ));
     }
     // an FRF of a few lines: a mistyped position or channel name on those rows
