@@ -19,8 +19,9 @@ pub const MAX_XML_DEPTH: usize = 100;
 /// Most XML nodes (elements, text, comments) in a drive file: 1 000 000.
 pub const MAX_XML_NODES: u32 = 1_000_000;
 
-/// Most screw finite elements: 400 (2 406 DOFs; the full model's dense eigenproblem then
-/// takes ~1 min and ~0.5 GB; the default drive uses 40, converged to 0.3 %).
+/// Most screw finite elements: 400 (2 406 DOFs: `modes` at one position takes 12 s, with
+/// `--full` 1 min of CPU, measured in a debug build; the default drive uses 40, converged to
+/// 0.3 %).
 pub const MAX_SCREW_ELEMENTS: usize = 400;
 
 /// Most fixed-interface modes of the reduced screw: 200 (the default is 16).
@@ -63,6 +64,29 @@ pub const MAX_MODEL_ORDER: usize = 200;
 /// Characters of a value echoed in an error message before it is cut with `…`.
 pub const MAX_ECHO_CHARS: usize = 40;
 
+/// Longest attribute value in a drive file (characters): 256, or 4 096 for a mesh
+/// `filename` (a path). Names are echoed in messages, in lists of names; numbers have ~25
+/// characters at most.
+pub const MAX_ATTRIBUTE_CHARS: usize = 256;
+
+/// Items of a list echoed in a message before it ends with `… (N more)`.
+pub const MAX_LIST_ITEMS: usize = 20;
+
+/// A list of names for a message: each cut by [`shorten`], at most [`MAX_LIST_ITEMS`],
+/// joined by `, `.
+#[must_use]
+pub fn list<S: AsRef<str>>(items: &[S]) -> String {
+    let mut out: Vec<String> = items
+        .iter()
+        .take(MAX_LIST_ITEMS)
+        .map(|s| shorten(s.as_ref()).into_owned())
+        .collect();
+    if items.len() > MAX_LIST_ITEMS {
+        out.push(format!("… ({} more)", items.len() - MAX_LIST_ITEMS));
+    }
+    out.join(", ")
+}
+
 /// `s` as echoed in a message: the first [`MAX_ECHO_CHARS`] characters and `…` (with the
 /// total length) when it is longer.
 #[must_use]
@@ -73,12 +97,12 @@ pub fn shorten(s: &str) -> Cow<'_, str> {
     }
 }
 
-/// A number as echoed in a message: plain for ordinary magnitudes, in exponent notation
-/// (`1e300`, not 301 digits) for very large or very small ones.
+/// A number as echoed in a message: plain from 1e-5 to 1e6, in exponent notation outside
+/// (`1e300`, not 301 digits; `1.37e8`).
 #[must_use]
 pub fn num(v: f64) -> String {
     let a = v.abs();
-    if v.is_finite() && a != 0.0 && !(1e-5..1e15).contains(&a) {
+    if v.is_finite() && a != 0.0 && !(1e-5..1e6).contains(&a) {
         format!("{v:e}")
     } else {
         format!("{v}")
@@ -181,7 +205,8 @@ mod tests {
         );
         assert_eq!(num(1e300), "1e300");
         assert_eq!(num(0.6), "0.6");
-        assert_eq!(num(-2.1e11), "-210000000000");
+        assert_eq!(num(-2.1e11), "-2.1e11");
+        assert_eq!(num(6500.0), "6500");
     }
 
     #[test]

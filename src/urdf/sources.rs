@@ -99,7 +99,7 @@ fn places_of(
     let link_place = |body_link: &str, what: &str| {
         let links = tree
             .body_of(body_link)
-            .map(|b| tree.bodies[b].links.join(", "))
+            .map(|b| crate::limits::list(&tree.bodies[b].links))
             .unwrap_or_default();
         doc.doc
             .root_element()
