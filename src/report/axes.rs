@@ -77,6 +77,17 @@ pub fn tick_label(v: f64) -> String {
     }
 }
 
+/// [`tick_label`] on an axis over `lo..hi`: a tick that is zero but for round-off
+/// (`|v| < 1e-9` of the axis' extent, e.g. `-2.22e-16` on an axis from −1 to 1) reads `0`.
+#[must_use]
+pub fn tick_label_on(v: f64, lo: f64, hi: f64) -> String {
+    if v.abs() < 1e-9 * lo.abs().max(hi.abs()) {
+        "0".into()
+    } else {
+        tick_label(v)
+    }
+}
+
 /// The phase of `h` in degrees, unwrapped along the samples (no jump larger than 180° between
 /// neighbours), shifted by whole turns so that the first finite value lies in \[−181°, 179°\)
 /// (a compliance below its first resonance starts at −180°, not at +180°).
@@ -259,6 +270,8 @@ mod tests {
         assert_eq!(tick_label(200.0), "200");
         assert_eq!(tick_label(1.5e-6), "1.5e-6");
         assert_eq!(tick_label(-2.721e-9), "-2.72e-9");
+        assert_eq!(tick_label_on(-2.22e-16, -1.0, 1.0), "0");
+        assert_eq!(tick_label_on(2e-9, 0.0, 1e-8), "2e-9");
     }
 
     #[test]

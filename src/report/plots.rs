@@ -4,7 +4,7 @@
 //! its axes ([`axes`](super::axes)).
 
 use super::axes::{
-    draw_legend, equal_aspect, legend_width, log_ticks, phase_axis, tick_label,
+    draw_legend, equal_aspect, legend_width, log_ticks, phase_axis, tick_label, tick_label_on,
     unwrapped_phase_deg, LegendEntry, Swatch,
 };
 use super::{ModesReport, ReportError};
@@ -121,7 +121,7 @@ pub fn bode_svg(
             .map_err(|e| perr(path, e))?;
         mag.configure_mesh()
             .x_label_formatter(&|x| tick_label(*x))
-            .y_label_formatter(&|y| tick_label(*y))
+            .y_label_formatter(&|y| tick_label_on(*y, m0, m1))
             .y_desc(format!("|H| [dB re 1 {units}]"))
             .draw()
             .map_err(|e| perr(path, e))?;
@@ -444,8 +444,8 @@ pub fn xy_svg_with(
         ch.configure_mesh()
             .x_desc(x_label)
             .y_desc(y_label)
-            .x_label_formatter(&|x| tick_label(*x))
-            .y_label_formatter(&|y| tick_label(*y))
+            .x_label_formatter(&|x| tick_label_on(*x, x0, x1))
+            .y_label_formatter(&|y| tick_label_on(*y, y0, y1))
             .draw()
             .map_err(|e| perr(path, e))?;
         for (k, s) in series.iter().enumerate() {

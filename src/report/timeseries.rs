@@ -1,7 +1,7 @@
 //! Time histories as SVG: stacked panels sharing the time axis (positions, errors, torques of a
 //! simulated move).
 
-use super::axes::{draw_legend, legend_width, tick_label, LegendEntry, Swatch};
+use super::axes::{draw_legend, legend_width, tick_label_on, LegendEntry, Swatch};
 use super::plots::{perr, COLORS};
 use super::ReportError;
 use plotters::prelude::*;
@@ -112,10 +112,13 @@ pub fn time_series_svg(
                 .y_label_area_size(80)
                 .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
                 .map_err(|e| perr(path, e))?;
+            let (y0, y1) = (lo - pad, hi + pad);
+            let x_fmt = |x: &f64| tick_label_on(*x, t0, t1);
+            let y_fmt = |y: &f64| tick_label_on(*y, y0, y1);
             let mut mesh = ch.configure_mesh();
             mesh.y_desc(panel.y_label.as_str())
-                .x_label_formatter(&|x| tick_label(*x))
-                .y_label_formatter(&|y| tick_label(*y));
+                .x_label_formatter(&x_fmt)
+                .y_label_formatter(&y_fmt);
             if k + 1 == panels.len() {
                 mesh.x_desc("time [s]");
             }
