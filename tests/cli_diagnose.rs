@@ -125,7 +125,7 @@ fn a_payload_hidden_in_frfs_is_named_and_written_out() {
         .output()
         .unwrap();
     assert!(o2.status.success());
-    assert!(String::from_utf8_lossy(&o2.stdout).contains("verdict: None"));
+    assert!(String::from_utf8_lossy(&o2.stdout).contains("verdict: none"));
     // from a model JSON, only the JSON is written, and the report says so
     let diag3 = dir.join("diag3");
     let o3 = bin()
@@ -140,7 +140,7 @@ fn a_payload_hidden_in_frfs_is_named_and_written_out() {
         .output()
         .unwrap();
     assert!(o3.status.success());
-    assert!(String::from_utf8_lossy(&o3.stdout).contains("verdict: None"));
+    assert!(String::from_utf8_lossy(&o3.stdout).contains("verdict: none"));
     assert!(!diag3.join("updated_model.urdf").exists());
     let report = std::fs::read_to_string(diag3.join("report.md")).unwrap();
     assert!(report.contains("came from a model JSON"), "{report}");

@@ -10,8 +10,8 @@
 //! * a ` ```text ` block right after a command lists lines its output must contain, in that
 //!   order (a line with `…` is skipped; a time `12.3 s` matches any time);
 //! * `cargo run --release --example NAME` is checked to name an example of `examples/` and run
-//!   only with `FEEDDRIVE_README_EXAMPLES=1` (they take seconds in release, up to minutes in the
-//!   test profile; `sweep` about a minute in release);
+//!   only with `FEEDDRIVE_README_EXAMPLES=1` (0.02–9 s each in release, 5–10× that in the test
+//!   profile: together they would double this test's time);
 //! * `cargo test` is this very suite: checked to be the command `.ci/run` runs, not run.
 //!
 //! Usage synopses (`feeddrive modes [--model FILE] …`) are not commands: checked only to name
