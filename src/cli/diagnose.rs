@@ -2,6 +2,7 @@
 //! and write the report and the updated model into a directory.
 
 use super::common::{is_model_json, load_model, note, print, switch_off};
+use super::progress::Spinner;
 use crate::diagnose;
 use crate::identify;
 use crate::report::{self, OutputGroup, ReportError};
@@ -63,12 +64,15 @@ pub fn run(a: Args) -> Result<()> {
     let mut baseline = load_model(&a.model)?;
     switch_off(&mut baseline, &a.without)?;
     let t0 = std::time::Instant::now();
+    let spin = Spinner::start("reading the measured data and identifying its modes");
     let data = diagnose::measured::load(&a.measured, &identify::IdentifyOptions::default())?;
+    spin.stage("pairing the modes and fitting every candidate effect");
     let opts = diagnose::DiagnoseOptions {
         model_tolerance,
         ..Default::default()
     };
     let mut d = diagnose::diagnose(&baseline, &data, &opts)?;
+    spin.stage("writing the report and the updated model");
     let source = (!is_model_json(&a.model)).then_some(a.model.as_path());
     let g = OutputGroup::begin();
     match diagnose::report::write(&mut d, &a.out, source) {
@@ -80,6 +84,7 @@ pub fn run(a: Args) -> Result<()> {
         }
         Err(e) => return Err(e.into()),
     }
+    drop(spin);
     note(&format!("wrote {}", a.out.display()));
     print(&format!(
         "verdict: {}, effect: {}, gap {:.2} % -> {:.2} % ({} modes at {} positions, {:.1} s)\n",

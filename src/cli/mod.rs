@@ -18,6 +18,7 @@ pub mod diagnose;
 pub mod frf;
 pub mod identify;
 pub mod modes;
+mod progress;
 pub mod synth;
 
 use clap::{Parser, Subcommand};

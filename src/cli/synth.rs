@@ -2,6 +2,7 @@
 //! for testing `diagnose`.
 
 use super::common::{check_band, load_model, note, positions, switch_off};
+use super::progress::Spinner;
 use crate::diagnose;
 use crate::limits::{self, MAX_FRF_LINES, MAX_OUTPUT_ROWS};
 use crate::linear::Channel;
@@ -212,6 +213,7 @@ pub fn run(a: Args) -> Result<()> {
                 spec.channels.len(),
                 levels.len()
             ));
+            let spin = Spinner::start("simulating the periodic-random tests");
             let rows = diagnose::synth::synthesize_levels(
                 &base,
                 &spec,
@@ -221,6 +223,7 @@ pub fn run(a: Args) -> Result<()> {
                 &diagnose::time_domain::CheckOptions::default(),
             )?
             .1;
+            drop(spin);
             let plain: Vec<report::FrfRow> = rows.iter().map(|(r, _)| r.clone()).collect();
             report::check_frf_rows_finite(&plain, &a.out)?;
             diagnose::synth::frf_csv_with_levels(&rows)
