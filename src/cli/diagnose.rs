@@ -96,5 +96,42 @@ pub fn run(a: Args) -> Result<()> {
         d.features,
         data.positions().len(),
         t0.elapsed().as_secs_f64()
-    ))
+    ))?;
+    print(&headline_details(&d))
+}
+
+/// The lines under the verdict: each added effect's fitted values (as fitted at its greedy
+/// step; report.md has the backfit), and the rivals of an ambiguous verdict with the
+/// measurement that would separate them.
+fn headline_details(d: &diagnose::Diagnosis) -> String {
+    let sig = |v: f64| {
+        if v == 0.0 || !v.is_finite() {
+            format!("{v}")
+        } else {
+            let decimals = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+            format!("{v:.decimals$}")
+        }
+    };
+    let mut out = String::new();
+    for (k, e) in d.effects.iter().enumerate() {
+        if let Some(c) = d.candidates.iter().find(|c| c.step == k && &c.effect == e) {
+            let vals: Vec<String> = c
+                .params
+                .iter()
+                .map(|(n, v)| match c.sigma.get(n) {
+                    Some(s) => format!("{n} = {} ± {}", sig(*v), sig(*s)),
+                    None => format!("{n} = {}", sig(*v)),
+                })
+                .collect();
+            let bound = if c.at_bound { " (at its bound)" } else { "" };
+            out.push_str(&format!("  {e}: {}{bound}\n", vals.join(", ")));
+        }
+    }
+    if !d.ambiguous_with.is_empty() {
+        out.push_str(&format!("  as good: {}\n", d.ambiguous_with.join(", ")));
+        if let Some(m) = &d.separating_measurement {
+            out.push_str(&format!("  to separate them: {m}\n"));
+        }
+    }
+    out
 }
