@@ -113,7 +113,10 @@ fn an_implausible_recalibration_is_unexplained_with_the_partial_candidate() {
     );
     assert_eq!(d.verdict, Verdict::Unexplained, "{}", d.evidence.join("\n"));
     let p = d.partial.as_deref().unwrap_or("");
-    assert!(p.starts_with("parameter:coupling.torsional_stiffness"), "{p}");
+    assert!(
+        p.starts_with("parameter:coupling.torsional_stiffness"),
+        "{p}"
+    );
 }
 
 #[test]

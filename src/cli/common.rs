@@ -157,7 +157,8 @@ pub(crate) fn positions(model: &DriveModel, mm: &[f64]) -> Result<Vec<f64>> {
         if !p.is_finite() {
             bail!("--positions-mm: {p} is not a finite number");
         }
-        let x = p * 1e-3;
+        // p / 1000 (not p · 1e-3): 350 mm is 0.35 m exactly as printed, not 0.35000000000000003
+        let x = p / 1000.0;
         model
             .check_position(x)
             .with_context(|| format!("--positions-mm {}", limits::num(p)))?;

@@ -2,6 +2,7 @@
 //! and write the report and the updated model into a directory.
 
 use super::common::{is_model_json, load_model, note, print, switch_off};
+use super::progress::Spinner;
 use crate::diagnose;
 use crate::identify;
 use crate::report::{self, OutputGroup, ReportError};
@@ -76,13 +77,16 @@ pub fn run(a: Args) -> Result<()> {
     let mut baseline = load_model(&a.model)?;
     switch_off(&mut baseline, &a.without)?;
     let t0 = std::time::Instant::now();
+    let spin = Spinner::start("reading the measured data and identifying its modes");
     let data = diagnose::measured::load(&a.measured, &identify::IdentifyOptions::default())?;
+    spin.stage("pairing the modes and fitting every candidate effect");
     let opts = diagnose::DiagnoseOptions {
         model_tolerance,
         parameter_scatter: scatter,
         ..Default::default()
     };
     let mut d = diagnose::diagnose(&baseline, &data, &opts)?;
+    spin.stage("writing the report and the updated model");
     let source = (!is_model_json(&a.model)).then_some(a.model.as_path());
     let g = OutputGroup::begin();
     match diagnose::report::write(&mut d, &a.out, source) {
@@ -94,19 +98,59 @@ pub fn run(a: Args) -> Result<()> {
         }
         Err(e) => return Err(e.into()),
     }
+    drop(spin);
     note(&format!("wrote {}", a.out.display()));
-    let mut head = format!(
-        "verdict: {:?}, effect: {}, gap {:.2} % -> {:.2} % ({} modes at {} positions, {:.1} s)\n",
-        d.verdict,
+    print(&format!(
+        "verdict: {}, effect: {}, gap {:.2} % -> {:.2} % ({} modes at {} positions, {:.1} s)\n",
+        // the JSON's spelling (`named`, `none`, …), not the Rust variant's
+        format!("{:?}", d.verdict).to_lowercase(),
         d.effect,
         d.gap_before * 100.0,
         d.gap_after * 100.0,
         d.features,
         data.positions().len(),
         t0.elapsed().as_secs_f64()
-    );
-    if let Some(p) = &d.partial {
-        head += &format!("best partial candidate (implausible, not named): {p}\n");
+    ))?;
+    print(&headline_details(&d))
+}
+
+/// The lines under the verdict: each added effect's fitted values (as fitted at its greedy
+/// step; report.md has the backfit), and the rivals of an ambiguous verdict with the
+/// measurement that would separate them.
+fn headline_details(d: &diagnose::Diagnosis) -> String {
+    let sig = |v: f64| {
+        if v == 0.0 || !v.is_finite() {
+            format!("{v}")
+        } else {
+            let decimals = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+            format!("{v:.decimals$}")
+        }
+    };
+    let mut out = String::new();
+    for (k, e) in d.effects.iter().enumerate() {
+        if let Some(c) = d.candidates.iter().find(|c| c.step == k && &c.effect == e) {
+            let vals: Vec<String> = c
+                .params
+                .iter()
+                .map(|(n, v)| match c.sigma.get(n) {
+                    Some(s) => format!("{n} = {} ± {}", sig(*v), sig(*s)),
+                    None => format!("{n} = {}", sig(*v)),
+                })
+                .collect();
+            let bound = if c.at_bound { " (at its bound)" } else { "" };
+            out.push_str(&format!("  {e}: {}{bound}\n", vals.join(", ")));
+        }
     }
-    print(&head)
+    if let Some(p) = &d.partial {
+        out.push_str(&format!(
+            "  best partial candidate (implausible, not named): {p}\n"
+        ));
+    }
+    if !d.ambiguous_with.is_empty() {
+        out.push_str(&format!("  as good: {}\n", d.ambiguous_with.join(", ")));
+        if let Some(m) = &d.separating_measurement {
+            out.push_str(&format!("  to separate them: {m}\n"));
+        }
+    }
+    out
 }

@@ -24,8 +24,8 @@ pub struct Args {
     /// First frequency line [Hz].
     #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub from_hz: f64,
-    /// Last frequency line [Hz].
-    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
+    /// Last frequency line [Hz] (default 1100: above the default drive's torsional mode).
+    #[arg(long, default_value_t = 1100.0, allow_negative_numbers = true)]
     pub to_hz: f64,
     /// Number of frequency lines.
     #[arg(long, default_value_t = 1000)]
@@ -91,7 +91,12 @@ pub fn run(a: Args) -> Result<()> {
                 dashed: false,
             })
             .collect();
-        report::bode_svg(p, &format!("{} / {}", a.output, a.input), "SI", &series)?;
+        report::bode_svg(
+            p,
+            &format!("{} / {}", a.output, a.input),
+            &crate::linear::frf_unit(&ci, &co),
+            &series,
+        )?;
     }
     g.commit()?;
     note(&format!("wrote {} ({} lines)", a.out.display(), rows.len()));

@@ -12,8 +12,9 @@ pub struct Args {
     /// Model and positions.
     #[command(flatten)]
     pub m: ModelArgs,
-    /// Highest frequency listed [Hz].
-    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true)]
+    /// Highest frequency listed [Hz] (default 1100: the default drive's torsional mode, rotor
+    /// on the coupling, lies at 1009–1028 Hz).
+    #[arg(long, default_value_t = 1100.0, allow_negative_numbers = true)]
     pub max_hz: f64,
     /// Print JSON instead of a table.
     #[arg(long)]

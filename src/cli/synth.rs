@@ -2,6 +2,7 @@
 //! for testing `diagnose`.
 
 use super::common::{check_band, load_model, note, positions, switch_off};
+use super::progress::Spinner;
 use crate::diagnose;
 use crate::limits::{self, MAX_FRF_LINES, MAX_OUTPUT_ROWS};
 use crate::linear::Channel;
@@ -16,9 +17,10 @@ pub struct Args {
     /// Drive file.
     #[arg(long, default_value = "urdf/feed_drive.urdf")]
     pub model: PathBuf,
-    /// Hidden change `id=value`: an effect (payload-mass=5 [kg], nut-preload=300 [N],
-    /// thrust-torque=0.005 [m], coupling-compliance=0.6 [factor], …) or a parameter
-    /// (parameter:nut.ball_stiffness=0.85 [factor]); repeat for more.
+    /// Hidden change `id=value`: an effect the model lacks (payload-mass=5 [kg],
+    /// nut-preload=300 [N], thrust-torque=0.005 [m]; a compliance the model has, e.g.
+    /// coupling-compliance, after --without coupling-compliance, as a stiffness factor) or a
+    /// parameter (parameter:nut.ball_stiffness=0.85 [factor]); repeat for more.
     #[arg(long)]
     pub hide: Vec<String>,
     /// Effects to switch off before hiding (so that a hidden effect of the file is hidden
@@ -232,6 +234,7 @@ pub fn run(a: Args) -> Result<()> {
                 spec.channels.len(),
                 levels.len()
             ));
+            let spin = Spinner::start("simulating the periodic-random tests");
             let rows = diagnose::synth::synthesize_levels(
                 &base,
                 &spec,
@@ -241,6 +244,7 @@ pub fn run(a: Args) -> Result<()> {
                 &diagnose::time_domain::CheckOptions::default(),
             )?
             .1;
+            drop(spin);
             let plain: Vec<report::FrfRow> = rows.iter().map(|(r, _)| r.clone()).collect();
             report::check_frf_rows_finite(&plain, &a.out)?;
             diagnose::synth::frf_csv_with_levels(&rows)
