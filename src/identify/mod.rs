@@ -47,6 +47,7 @@
 //!   frequency-domain estimator", IMAC XXI, 2003.
 //! * Paper 000 (`000_7d9a046e8a6ed4fa.txt`), Eqs. 4–5: stiffness and damping from the FRF.
 
+mod augment;
 mod crosscheck;
 mod error;
 mod frf_set;
@@ -54,9 +55,13 @@ mod lscf;
 mod lsfd;
 mod modal;
 mod modal_table;
+mod noise;
 mod options;
 mod plot;
+#[doc(hidden)]
+pub mod realistic;
 mod stabilisation;
+mod subband;
 
 pub use crosscheck::{DampingCheck, RealPartExtrema};
 pub use error::IdentifyError;
@@ -64,6 +69,7 @@ pub use frf_set::{group_frf_rows, FrfChannel, PositionFrfs};
 pub use modal::{
     identify_position, ChannelFit, ChannelParticipation, IdentifiedMode, PositionModal,
 };
+pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, ModalTableRow};
 pub use options::{IdentifyOptions, Weighting};
 pub use plot::stabilisation_svg;

@@ -5,7 +5,10 @@
 use super::crosscheck::{self, DampingCheck};
 use super::lscf::{pole_damping, pole_freq_hz, pole_from, BandFrf, Lscf};
 use super::lsfd;
+use super::noise::{self, NoiseModel};
 use super::stabilisation::{self, StabilisationDiagram, StabilityRules};
+use super::augment::{self, restrict};
+use super::subband;
 use super::{IdentifyError, IdentifyOptions, PositionFrfs, Weighting};
 use num_complex::Complex64;
 use serde::Serialize;
@@ -20,11 +23,19 @@ pub struct ChannelParticipation {
     pub residue_abs: f64,
     /// Phase of the residue \[rad\].
     pub residue_phase: f64,
-    /// The mode's peak contribution `|A|/σ` over the channel's largest `|H|` near the mode
-    /// (within ±3 half-power bandwidths, not past the midpoint to a neighbouring mode):
+    /// The mode's peak contribution `|A|/σ` over the magnitude of the fitted FRF at the
+    /// mode's natural frequency (so defined for every mode, whatever the lines), at most 1:
     /// about 1 where the mode dominates the channel, about 0 where it does not show.
     pub visibility: f64,
-    /// `visibility ≥` the threshold of the options.
+    /// The mode's peak contribution `|A|/σ` (the FRF's unit).
+    pub peak: f64,
+    /// `peak` over the channel's estimated noise at the mode (`σ(|Ĥ(f_n)|)`, relative part
+    /// and floor).
+    pub peak_over_noise: f64,
+    /// `peak` over the channel's estimated absolute floor.
+    pub peak_over_floor: f64,
+    /// `visibility ≥` the options' `visibility_threshold` and `peak_over_noise ≥` their
+    /// `min_peak_over_noise`.
     pub shows: bool,
 }
 
@@ -39,12 +50,13 @@ pub struct IdentifiedMode {
     pub lscf_freq_hz: f64,
     /// Damping ratio from the stabilisation diagram (median of its cluster).
     pub lscf_damping_ratio: f64,
-    /// Number of orders at which the mode has a stable pole.
+    /// Number of orders at which the mode has a stable pole (0: the mode was added where the
+    /// fit stayed above the noise, not taken from the diagram).
     pub stable_count: usize,
     /// Residue and visibility in every channel of the position.
     pub channels: Vec<ChannelParticipation>,
     /// Relative error `‖H_model − H‖/‖H‖` near the mode (its cross-check window) in the
-    /// channel where it shows most (`None` if no line falls in the window).
+    /// channel where it stands highest above the noise (`None` if no line falls in the window).
     pub fit_error: Option<f64>,
     /// Half-power and paper-000 real-part damping, in the channel where it shows most.
     pub damping_check: DampingCheck,
@@ -59,6 +71,10 @@ pub struct ChannelFit {
     pub lines: usize,
     /// `‖H_model − H‖/‖H‖` over the band.
     pub rel_error: f64,
+    /// The channel's noise, estimated from the data.
+    pub noise: NoiseModel,
+    /// `√(mean |H_model − H|²/σ²)` over the band: about 1 where the fit is at the noise.
+    pub rms_over_noise: f64,
 }
 
 /// The identification result of one table position.
@@ -72,20 +88,24 @@ pub struct PositionModal {
     pub modes: Vec<IdentifiedMode>,
     /// Fit of the modal model (all modes, residual terms) per channel.
     pub fit: Vec<ChannelFit>,
-    /// Accepted Levenberg–Marquardt steps of the pole refinement (0 if off).
+    /// Accepted Levenberg–Marquardt steps of the pole refinement (not counted since the
+    /// refinement runs per sub-band: always 0).
     pub refinement_steps: usize,
-    /// The stabilisation diagram.
+    /// The stabilisation diagram (each sub-band's poles within its core).
     pub diagram: StabilisationDiagram,
+    /// The sub-bands identified one by one \[Hz\].
+    pub subbands_hz: Vec<(f64, f64)>,
+    /// What the identification could not do: windows where a channel's fit stays above its
+    /// noise, no mode found. Empty when every channel fits to its noise.
+    pub warnings: Vec<String>,
 }
 
-/// The band's lines of every channel with their weights; channels without lines in the band
-/// are left out. Returns the channel indices kept.
-fn band_frfs(
-    data: &PositionFrfs,
-    band: (f64, f64),
-    weighting: Weighting,
-) -> (Vec<BandFrf>, Vec<usize>) {
+/// The band's lines of every channel, weighted by `1/σ` of its estimated noise; channels
+/// without lines in the band are left out. Returns the FRFs, their noise models and the
+/// channel indices kept.
+fn band_frfs(data: &PositionFrfs, band: (f64, f64)) -> (Vec<BandFrf>, Vec<NoiseModel>, Vec<usize>) {
     let mut out = Vec::new();
+    let mut models = Vec::new();
     let mut kept = Vec::new();
     for (i, c) in data.channels.iter().enumerate() {
         let (mut omega, mut h) = (Vec::new(), Vec::new());
@@ -98,30 +118,38 @@ fn band_frfs(
         if omega.is_empty() {
             continue;
         }
-        let rms = (h.iter().map(|z| z.norm_sqr()).sum::<f64>() / h.len() as f64).sqrt();
-        let rms = if rms > 0.0 { rms } else { 1.0 };
-        let w = match weighting {
-            Weighting::Uniform => vec![1.0 / rms; h.len()],
-            Weighting::InverseMagnitude => h
-                .iter()
-                .map(|z| {
-                    1.0 / if z.norm() > 1e-12 * rms {
-                        z.norm()
-                    } else {
-                        rms
-                    }
-                })
-                .collect(),
-        };
+        let nm = noise::estimate(&h);
+        let w = h.iter().map(|z| 1.0 / nm.sigma(z.norm())).collect();
         out.push(BandFrf {
             omega,
             h,
             w,
             order: c.output_order(),
         });
+        models.push(nm);
         kept.push(i);
     }
-    (out, kept)
+    (out, models, kept)
+}
+
+/// `frfs` with the weights of `weighting` (noise weights are kept as they are).
+fn reweighted(frfs: &[BandFrf], weighting: Weighting) -> Vec<BandFrf> {
+    frfs.iter()
+        .map(|f| {
+            let rms = (f.h.iter().map(|z| z.norm_sqr()).sum::<f64>() / f.h.len() as f64).sqrt();
+            let rms = if rms > 0.0 { rms } else { 1.0 };
+            let w = match weighting {
+                Weighting::Noise => f.w.clone(),
+                Weighting::Uniform => vec![1.0 / rms; f.h.len()],
+                Weighting::InverseMagnitude => f
+                    .h
+                    .iter()
+                    .map(|z| 1.0 / if z.norm() > 1e-12 * rms { z.norm() } else { rms })
+                    .collect(),
+            };
+            BandFrf { w, ..f.clone() }
+        })
+        .collect()
 }
 
 fn rel_error(a: &[Complex64], b: &[Complex64]) -> f64 {
@@ -130,12 +158,28 @@ fn rel_error(a: &[Complex64], b: &[Complex64]) -> f64 {
     (num / den.max(1e-300)).sqrt()
 }
 
+/// One mode of a sub-band's core.
+struct Found {
+    pole: Complex64,
+    lscf: (f64, f64),
+    stable_count: usize,
+    /// Residue per channel (the sub-band's LSFD).
+    residues: Vec<Complex64>,
+    /// `|Ĥ|` of the sub-band's model at the natural frequency, per channel.
+    h_n: Vec<f64>,
+}
+
 /// Identify the modes of one table position from its FRFs (all channels share the poles).
 ///
-/// LSCF at orders `2..=max_order` → stabilisation diagram → clusters of stable poles (the
-/// modes) → optional refinement of the poles → LSFD residues and residual terms → per mode:
-/// visibility in each channel, local fit error, half-power and paper-000 real-part damping.
-/// Modes that show in no channel are dropped.
+/// Per channel, the noise is estimated from the data (`noise.rs`) and every line weighted by
+/// `1/σ`. The band is split into overlapping sub-bands (`subband.rs`); in each: LSCF at
+/// orders `2..=max_order` → stabilisation diagram → clusters of stable poles → poles added
+/// where the fit is still above the noise (`augment.rs`; the sub-band's poles are then
+/// refined by variable projection). The cores' modes are merged; one LSFD over the band gives
+/// residues and residual terms; per mode: visibility and peak over noise in each channel,
+/// local fit error, half-power and paper-000 real-part damping. Modes that show in no channel
+/// are dropped. Where a channel's fit stays above its noise, [`PositionModal::warnings`] says
+/// where.
 ///
 /// Errors: bad options, non-finite or unordered lines, no line in the band, fewer than
 /// `max_order + 1` lines in the band in a channel, or FRFs without information (all zero).
@@ -152,8 +196,8 @@ pub fn identify_position(
         .flat_map(|c| c.freq_hz.iter().copied())
         .fold((f64::INFINITY, 0.0f64), |(a, b), f| (a.min(f), b.max(f)));
     let band = opts.band.unwrap_or((lo_all, hi_all));
-    let (frfs, kept) = band_frfs(data, band, opts.weighting);
-    if frfs.is_empty() {
+    let (noisew, noise_models, kept) = band_frfs(data, band);
+    if noisew.is_empty() {
         return Err(IdentifyError::EmptyBand {
             position_m: x,
             from_hz: band.0,
@@ -161,7 +205,7 @@ pub fn identify_position(
         });
     }
     let needed = opts.max_order + 1;
-    if let Some(short) = frfs
+    if let Some(short) = noisew
         .iter()
         .map(|f| f.omega.len())
         .min()
@@ -174,18 +218,35 @@ pub fn identify_position(
             needed,
         });
     }
-    // the model's top frequency: the highest line actually in the band
-    let f_top = frfs
+    if noisew
+        .iter()
+        .all(|f| f.h.iter().all(|z| z.norm_sqr() == 0.0))
+    {
+        return Err(IdentifyError::Singular {
+            position_m: x,
+            what: "the FRFs (all zero)".into(),
+        });
+    }
+    let frfs = reweighted(&noisew, opts.weighting);
+    let f_top = noisew
         .iter()
         .flat_map(|f| f.omega.last().copied())
         .fold(0.0, f64::max)
         / TAU;
-    let f_bottom = frfs
+    let f_bottom = noisew
         .iter()
         .flat_map(|f| f.omega.first().copied())
         .fold(f64::INFINITY, f64::min)
         / TAU;
-    let lscf = Lscf::new(&frfs, f_top, opts.max_order, x);
+    let df = {
+        let f = &noisew[0].omega;
+        if f.len() > 1 {
+            (f[f.len() - 1] - f[0]) / TAU / (f.len() - 1) as f64
+        } else {
+            1.0
+        }
+    };
+    let names: Vec<String> = kept.iter().map(|&i| data.channels[i].name()).collect();
     let orders: Vec<usize> = (2..=opts.max_order).collect();
     let rules = StabilityRules {
         freq_tol: opts.freq_tol,
@@ -194,54 +255,194 @@ pub fn identify_position(
         cluster_tol: opts.cluster_tol,
         min_stable: ((opts.min_stable_fraction * orders.len() as f64).ceil() as usize).max(3),
     };
-    let diagram = stabilisation::diagram(&lscf, &orders, (f_bottom, f_top), &rules)?;
-    let clusters = stabilisation::cluster(&diagram, &rules);
-    let lscf_poles: Vec<Complex64> = clusters
+    let noise_at = |o: usize, _f: f64, h_abs: f64| noise_models[o].sigma(h_abs);
+    // two modes are one if closer than the clustering tolerance or two lines
+    let min_sep = |f: f64| (opts.cluster_tol * f).max(2.0 * df);
+    let subbands = subband::split((f_bottom, f_top), df);
+    let mut found: Vec<Found> = Vec::new();
+    let mut diagram_poles = Vec::new();
+    let mut synth: Vec<Vec<Complex64>> = frfs
         .iter()
-        .map(|c| pole_from(c.freq_hz, c.damping_ratio))
+        .map(|f| vec![Complex64::new(0.0, 0.0); f.h.len()])
         .collect();
-    let (poles, refinement_steps) = if opts.refine {
-        match lsfd::refine(&frfs, &lscf_poles, TAU * f_top * 2.0, 60) {
-            Some((p, n))
-                if p.iter().all(|s| {
-                    let (f, z) = (pole_freq_hz(*s), pole_damping(*s));
-                    f >= f_bottom && f <= f_top && z > 0.0 && z < opts.max_damping
-                }) =>
-            {
-                (p, n)
-            }
-            _ => (lscf_poles.clone(), 0),
+    for sb in &subbands {
+        let sub = restrict(&frfs, sb.lo, sb.hi);
+        let subn = restrict(&noisew, sb.lo, sb.hi);
+        let lines = sub.iter().map(|f| f.omega.len()).min().unwrap_or(0);
+        if lines < 8 {
+            continue;
         }
-    } else {
-        (lscf_poles.clone(), 0)
-    };
-    let fit = lsfd::lsfd(&frfs, &poles).ok_or_else(|| IdentifyError::Singular {
-        position_m: x,
-        what: "the LSFD residue fit".into(),
-    })?;
-    let synth: Vec<Vec<Complex64>> = frfs
+        let n_max = opts.max_order.min(lines - 1);
+        let sb_top = sub
+            .iter()
+            .flat_map(|f| f.omega.last().copied())
+            .fold(0.0, f64::max)
+            / TAU;
+        let lscf = Lscf::new(&sub, sb_top, n_max, x);
+        let sb_orders: Vec<usize> = (2..=n_max).collect();
+        let d = stabilisation::diagram(&lscf, &sb_orders, (sb.lo, sb.hi), &rules)?;
+        let clusters = stabilisation::cluster(&d, &rules);
+        diagram_poles.extend(
+            d.poles
+                .iter()
+                .filter(|p| p.freq_hz >= sb.core.0 && p.freq_hz <= sb.core.1)
+                .copied(),
+        );
+        let lscf_poles: Vec<Complex64> = clusters
+            .iter()
+            .map(|c| pole_from(c.freq_hz, c.damping_ratio))
+            .collect();
+        // the noise at a pole: from the measured |H| at the nearest line
+        let at = |o: usize, f: f64| {
+            let fr = &subn[o];
+            let k = fr
+                .omega
+                .partition_point(|&w| w < TAU * f)
+                .min(fr.omega.len() - 1);
+            noise_at(o, f, fr.h[k].norm())
+        };
+        let aug = augment::augment(
+            &subn,
+            &lscf_poles,
+            (sb.lo, sb.hi),
+            sb.core,
+            opts.max_damping,
+            &min_sep,
+            opts.min_peak_over_noise,
+            &at,
+        );
+        if std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
+            eprintln!(
+                "sub-band {:.1}-{:.1} (core {:.1}-{:.1}), order {n_max}: LSCF {:?} -> {:?}",
+                sb.lo,
+                sb.hi,
+                sb.core.0,
+                sb.core.1,
+                clusters.iter().map(|c| ((c.freq_hz * 100.0).round() / 100.0, (c.damping_ratio * 1e4).round() / 1e4, c.count)).collect::<Vec<_>>(),
+                aug.poles.iter().map(|s| ((pole_freq_hz(*s) * 100.0).round() / 100.0, (pole_damping(*s) * 1e4).round() / 1e4)).collect::<Vec<_>>()
+            );
+        }
+        // without additions, the LSCF values unless refinement was asked for
+        let use_refined = aug.added.iter().any(|&a| a) || opts.refine;
+        let poles: Vec<Complex64> = if use_refined && aug.refined {
+            aug.poles.clone()
+        } else if opts.refine {
+            match lsfd::refine(&subn, &lscf_poles, TAU * sb.hi * 2.0, 60) {
+                Some((p, _))
+                    if p.iter().all(|s| {
+                        let (f, z) = (pole_freq_hz(*s), pole_damping(*s));
+                        f >= sb.lo && f <= sb.hi && z > 0.0 && z < opts.max_damping
+                    }) =>
+                {
+                    p
+                }
+                _ => lscf_poles.clone(),
+            }
+        } else {
+            lscf_poles.clone()
+        };
+        let Some(sfit) = lsfd::lsfd(&sub, &poles) else {
+            return Err(IdentifyError::Singular {
+                position_m: x,
+                what: format!("the LSFD residue fit of {:.1}-{:.1} Hz", sb.lo, sb.hi),
+            });
+        };
+        // the sub-band's model on its core's lines
+        for (o, f) in frfs.iter().enumerate() {
+            let (a, b) = (
+                f.omega.partition_point(|&w| w < TAU * sb.core.0),
+                f.omega.partition_point(|&w| w <= TAU * sb.core.1),
+            );
+            let m = lsfd::synthesise(&poles, &sfit, o, f.order, &f.omega[a..b]);
+            synth[o][a..b].copy_from_slice(&m);
+        }
+        for (r, &s) in poles.iter().enumerate() {
+            let f = pole_freq_hz(s);
+            if f < sb.core.0 || f > sb.core.1 {
+                continue;
+            }
+            let (lscf, count) = match clusters.get(r) {
+                Some(c) if !aug.added.get(r).copied().unwrap_or(false) => {
+                    ((c.freq_hz, c.damping_ratio), c.count)
+                }
+                _ => ((f, pole_damping(s)), 0),
+            };
+            found.push(Found {
+                pole: s,
+                lscf,
+                stable_count: count,
+                residues: (0..sub.len()).map(|o| sfit.residues[o][r]).collect(),
+                h_n: (0..sub.len())
+                    .map(|o| {
+                        lsfd::synthesise(&poles, &sfit, o, sub[o].order, &[TAU * f])[0].norm()
+                    })
+                    .collect(),
+            });
+        }
+    }
+    // merge modes of neighbouring sub-bands that are one
+    found.sort_by(|a, b| pole_freq_hz(a.pole).total_cmp(&pole_freq_hz(b.pole)));
+    let mut merged: Vec<Found> = Vec::new();
+    for m in found {
+        match merged.last_mut() {
+            Some(l)
+                if (pole_freq_hz(m.pole) - pole_freq_hz(l.pole)).abs()
+                    < min_sep(pole_freq_hz(m.pole)) =>
+            {
+                if m.stable_count > l.stable_count {
+                    *l = m;
+                }
+            }
+            _ => merged.push(m),
+        }
+    }
+    let poles: Vec<Complex64> = merged.iter().map(|m| m.pole).collect();
+    // normalised residuals of the stitched model (noise from the model's |H|)
+    let e2: Vec<Vec<f64>> = noisew
         .iter()
         .enumerate()
-        .map(|(o, f)| lsfd::synthesise(&poles, &fit, o, f.order, &f.omega))
+        .map(|(o, f)| {
+            f.h.iter()
+                .zip(&synth[o])
+                .map(|(h, m)| (h - m).norm_sqr() / noise_models[o].sigma(m.norm()).powi(2))
+                .collect()
+        })
         .collect();
-    let names: Vec<String> = kept.iter().map(|&i| data.channels[i].name()).collect();
     let channel_fit: Vec<ChannelFit> = frfs
         .iter()
         .enumerate()
-        .map(|(o, f)| ChannelFit {
-            channel: names[o].clone(),
-            lines: f.omega.len(),
-            rel_error: rel_error(&synth[o], &f.h),
+        .map(|(o, f)| {
+            let chi = (e2[o].iter().sum::<f64>() / e2[o].len().max(1) as f64).sqrt();
+            ChannelFit {
+                channel: names[o].clone(),
+                lines: f.omega.len(),
+                rel_error: rel_error(&synth[o], &f.h),
+                noise: noise_models[o],
+                rms_over_noise: chi,
+            }
         })
         .collect();
-    // ascending frequency (refinement may, rarely, swap two neighbours)
+    let mut warnings = Vec::new();
+    // windows where the stitched model is still above the noise
+    let global_mis = augment::misfits(&noisew, &e2, (f_bottom, f_top), &[]);
+    for g in &global_mis {
+        warnings.push(format!(
+            "table at {:.1} mm: the fit stays above the noise in {:.1}-{:.1} Hz ({} at {:.1}× its noise, largest residual at {:.1} Hz): a mode may be missing or misfit there",
+            x * 1e3,
+            g.from_hz,
+            g.to_hz,
+            names[g.worst.0],
+            g.worst.1,
+            g.peak_hz
+        ));
+    }
+    // ascending frequency
     let mut perm: Vec<usize> = (0..poles.len()).collect();
     perm.sort_by(|&a, &b| pole_freq_hz(poles[a]).total_cmp(&pole_freq_hz(poles[b])));
     let mut modes = Vec::new();
     for (rank, &r) in perm.iter().enumerate() {
         let s = poles[r];
         let (f_n, zeta) = (pole_freq_hz(s), pole_damping(s));
-        let sigma = -s.re;
         // window: ±3 half-power bandwidths, not past the midpoint to a neighbouring mode
         let bw = 2.0 * zeta * f_n;
         let mut window = ((f_n - 3.0 * bw).max(band.0), (f_n + 3.0 * bw).min(band.1));
@@ -257,23 +458,23 @@ pub fn identify_position(
         }
         let channels: Vec<ChannelParticipation> = (0..frfs.len())
             .map(|o| {
-                let a = fit.residues[o][r];
-                // the largest |H| of this channel near the mode (its window)
-                let f = &frfs[o];
-                let local = f
-                    .omega
-                    .iter()
-                    .zip(&f.h)
-                    .filter(|(om, _)| (window.0..=window.1).contains(&(**om / TAU)))
-                    .map(|(_, z)| z.norm())
-                    .fold(0.0, f64::max);
-                let vis = a.norm() / sigma / local.max(1e-300);
+                let a = merged[r].residues[o];
+                let peak = augment::line_peak(a, s, &frfs[o].omega);
+                // the model FRF at the mode: defined wherever the lines are
+                let h_n = merged[r].h_n[o];
+                let vis = peak / h_n.max(peak).max(1e-300);
+                let sig = noise_models[o].sigma(h_n);
+                let over_noise = peak / sig;
                 ChannelParticipation {
                     channel: names[o].clone(),
                     residue_abs: a.norm(),
                     residue_phase: a.arg(),
                     visibility: vis,
-                    shows: vis >= opts.visibility_threshold,
+                    peak,
+                    peak_over_noise: over_noise,
+                    peak_over_floor: peak / noise_models[o].floor,
+                    shows: vis >= opts.visibility_threshold
+                        && over_noise >= opts.min_peak_over_noise,
                 }
             })
             .collect();
@@ -281,7 +482,12 @@ pub fn identify_position(
             continue;
         }
         let best = (0..channels.len())
-            .max_by(|&a, &b| channels[a].visibility.total_cmp(&channels[b].visibility))
+            .filter(|&o| channels[o].shows)
+            .max_by(|&a, &b| {
+                channels[a]
+                    .peak_over_noise
+                    .total_cmp(&channels[b].peak_over_noise)
+            })
             .expect("at least one channel");
         let f = &frfs[best];
         let idx: Vec<usize> = (0..f.omega.len())
@@ -297,28 +503,45 @@ pub fn identify_position(
             names[best].clone(),
             f_n,
             zeta,
-            fit.residues[best][r],
+            merged[r].residues[best],
             window,
             opts.crosscheck_tol,
         );
-        let cl = &clusters[r];
+        let m = &merged[r];
         modes.push(IdentifiedMode {
             freq_hz: f_n,
             damping_ratio: zeta,
-            lscf_freq_hz: cl.freq_hz,
-            lscf_damping_ratio: cl.damping_ratio,
-            stable_count: cl.count,
+            lscf_freq_hz: m.lscf.0,
+            lscf_damping_ratio: m.lscf.1,
+            stable_count: m.stable_count,
             channels,
             fit_error: (!idx.is_empty()).then(|| rel_error(&local_m, &local_h)),
             damping_check,
         });
     }
+    if modes.is_empty() {
+        warnings.push(format!(
+            "table at {:.1} mm: no mode found in {:.1}-{:.1} Hz",
+            x * 1e3,
+            f_bottom,
+            f_top
+        ));
+    }
+    let mut all = diagram_poles;
+    all.sort_by(|a, b| a.order.cmp(&b.order).then(a.freq_hz.total_cmp(&b.freq_hz)));
     Ok(PositionModal {
         position_m: x,
         band_hz: (f_bottom, f_top),
         modes,
         fit: channel_fit,
-        refinement_steps,
-        diagram,
+        refinement_steps: 0,
+        diagram: StabilisationDiagram {
+            from_hz: f_bottom,
+            to_hz: f_top,
+            orders,
+            poles: all,
+        },
+        subbands_hz: subbands.iter().map(|s| (s.lo, s.hi)).collect(),
+        warnings,
     })
 }

@@ -5,11 +5,16 @@ use super::IdentifyError;
 /// How the frequency lines of each FRF are weighted in LSCF and LSFD.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Weighting {
-    /// `W = 1/rms|H|` per FRF: every line of a channel alike, every channel with the same
-    /// total weight whatever its unit. The default: measured on the three-mode case of
-    /// `tests/identify_lscf.rs` (1 % noise proportional to |H|) it gives LSCF frequencies
-    /// within 0.005 % and damping within 0.4 %.
+    /// `W = 1/σ(|H|)` with `σ² = r²|H|² + f²` the channel's noise, relative part and absolute
+    /// floor, estimated from the data (`noise.rs`): every channel by its own noise, the
+    /// maximum-likelihood weighting. The default.
     #[default]
+    Noise,
+    /// `W = 1/rms|H|` per FRF: every line of a channel alike, every channel with the same
+    /// total weight whatever its unit. Measured on the three-mode case of
+    /// `tests/identify_lscf.rs` (1 % noise proportional to |H|) it gives LSCF frequencies
+    /// within 0.005 % and damping within 0.4 %, but it lets a channel with a floor far above
+    /// its weak modes hide them.
     Uniform,
     /// `W = 1/|H(ω_k)|` (measured |H|): relative errors. On the same data LSCF frequencies come
     /// out up to 0.05 % and damping 1.5 % off, because the weight is computed from the noisy
@@ -41,14 +46,18 @@ pub struct IdentifyOptions {
     /// Line weighting (default: [`Weighting::Uniform`]).
     pub weighting: Weighting,
     /// Refine the poles by variable-projection least squares on the pole-residue model after
-    /// LSCF (default: false). Exact when the band's modes plus the two residual terms describe
+    /// LSCF in every sub-band (default: false; a sub-band where a mode was added from the
+    /// residual is always refined). Exact when the band's modes plus the two residual terms describe
     /// the data; with a mode just above the band (720 Hz for a 50–450 Hz band) that model is
     /// short and the refinement moved ζ by up to 1 % on noise-free data, while the LSCF
     /// clusters were exact to 1e-8, so it is off unless asked for.
     pub refine: bool,
     /// A mode shows in a channel if its peak contribution `|A|/σ` is at least this fraction
-    /// of the channel's largest `|H|` near the mode (default: 0.05).
+    /// of the fitted `|H|` at the mode (default: 0.05) …
     pub visibility_threshold: f64,
+    /// … and at least this multiple of the channel's estimated noise there (default: 3; the
+    /// issue-10 criterion asks for every mode ≥ 4× the floor).
+    pub min_peak_over_noise: f64,
     /// The cross-check flags a mode whose half-power or real-part damping differs from the
     /// identified one by more than this (relative) (default: 0.1).
     pub crosscheck_tol: f64,
@@ -60,13 +69,14 @@ impl Default for IdentifyOptions {
             band: None,
             max_order: 40,
             freq_tol: 0.01,
-            damping_tol: 0.05,
+            damping_tol: 0.2,
             max_damping: 0.2,
             cluster_tol: 0.005,
             min_stable_fraction: 0.3,
             weighting: Weighting::default(),
             refine: false,
             visibility_threshold: 0.05,
+            min_peak_over_noise: 3.0,
             crosscheck_tol: 0.1,
         }
     }
@@ -104,6 +114,13 @@ impl IdentifyOptions {
             if !(v > 0.0 && v < 1.0) {
                 return bad(name, v.to_string(), "a fraction in (0, 1)");
             }
+        }
+        if !(self.min_peak_over_noise.is_finite() && self.min_peak_over_noise >= 0.0) {
+            return bad(
+                "min_peak_over_noise",
+                self.min_peak_over_noise.to_string(),
+                "a finite ratio ≥ 0",
+            );
         }
         if !(self.max_damping > 0.0 && self.max_damping < 1.0) {
             return bad(

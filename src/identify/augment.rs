@@ -1,0 +1,376 @@
+//! Modes the stabilisation diagram missed, found where the fit is not yet at the noise.
+//!
+//! The LSCF diagram finds the modes that dominate its equation error. A weak mode 3–5 % from
+//! a dominant one (7× the floor in two channels next to a mode 500× the floor in the third)
+//! stabilises late or never; the dominant pole then absorbs it and the fit of the weak
+//! channels stays well above their noise. With every line weighted by its estimated noise
+//! (`W = 1/σ`, see `noise.rs`), the normalised residual `e_ok = |H_o − Ĥ_o|/σ_ok` of a fit at
+//! the noise has `E e² = 1`. This step scans windows of ±[`HALF_WIDTH`] around every line of
+//! a sub-band's core for an excess `z = (Σe² − m)/√m` (`m` the number of values): while one
+//! stands out, it proposes a pole at the window's largest residual, refines all poles of the
+//! sub-band by variable projection (maximum likelihood for this noise) and keeps the new pole
+//! if it is physical, lies in the window, is not a duplicate, lowers the cost by more than
+//! [`MIN_GAIN`] and its peak stands at least the options' `min_peak_over_noise` above the
+//! noise in some channel. A window that gives no such pole is not tried again; what is left is
+//! reported as misfit (the caller's warning).
+
+use super::lscf::{pole_damping, pole_freq_hz, pole_from, BandFrf};
+use super::lsfd;
+use num_complex::Complex64;
+use std::f64::consts::TAU;
+
+/// Half-width of a residual window, relative to its centre frequency (2 half-power
+/// half-widths at 1.5 % damping).
+pub(crate) const HALF_WIDTH: f64 = 0.03;
+/// A window is misfit if its excess `z` exceeds this …
+pub(crate) const Z_MIN: f64 = 5.0;
+/// … and its excess `Σe² − m` exceeds this.
+pub(crate) const EXCESS_MIN: f64 = 15.0;
+/// Smallest cost decrease (`Σe²`) for which a new pole is kept.
+pub(crate) const MIN_GAIN: f64 = 25.0;
+/// An added pole's damping is at most this multiple of the median damping of the
+/// diagram's modes …
+pub(crate) const ADDED_DAMPING_FACTOR: f64 = 2.5;
+/// … but may always reach this …
+pub(crate) const ADDED_DAMPING_MIN: f64 = 0.04;
+/// … and this where the diagram gave no mode.
+pub(crate) const ADDED_DAMPING_ALONE: f64 = 0.08;
+/// Most proposals per sub-band.
+const MAX_TRIES: usize = 10;
+
+/// A window where the fit is not at the noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Misfit {
+    pub from_hz: f64,
+    pub to_hz: f64,
+    /// Excess `z` over all channels.
+    pub z: f64,
+    /// Frequency of the largest residual in the window \[Hz\].
+    pub peak_hz: f64,
+    /// `√(mean e²)` of the worst channel in the window, and that channel.
+    pub worst: (usize, f64),
+}
+
+/// The lines of `frfs` within `(lo, hi)` \[Hz\].
+pub(crate) fn restrict(frfs: &[BandFrf], lo: f64, hi: f64) -> Vec<BandFrf> {
+    frfs.iter()
+        .map(|f| {
+            let (a, b) = (
+                f.omega.partition_point(|&w| w < TAU * lo),
+                f.omega.partition_point(|&w| w <= TAU * hi),
+            );
+            BandFrf {
+                omega: f.omega[a..b].to_vec(),
+                h: f.h[a..b].to_vec(),
+                w: f.w[a..b].to_vec(),
+                order: f.order,
+            }
+        })
+        .collect()
+}
+
+/// Normalised squared residuals `e²` per channel and line (`frfs` weighted by `1/σ`).
+pub(crate) fn residuals(frfs: &[BandFrf], poles: &[Complex64]) -> Option<Vec<Vec<f64>>> {
+    let fit = lsfd::lsfd(frfs, poles)?;
+    Some(
+        frfs.iter()
+            .enumerate()
+            .map(|(o, f)| {
+                let m = lsfd::synthesise(poles, &fit, o, f.order, &f.omega);
+                f.h.iter()
+                    .zip(&m)
+                    .zip(&f.w)
+                    .map(|((h, m), w)| (h - m).norm_sqr() * w * w)
+                    .collect()
+            })
+            .collect(),
+    )
+}
+
+/// The windows of `core` \[Hz\] where the residuals `e2` stand out, worst first, none
+/// overlapping another or `exclude`.
+pub(crate) fn misfits(
+    frfs: &[BandFrf],
+    e2: &[Vec<f64>],
+    core: (f64, f64),
+    exclude: &[(f64, f64)],
+) -> Vec<Misfit> {
+    // prefix sums per channel
+    let pre: Vec<Vec<f64>> = e2
+        .iter()
+        .map(|e| {
+            let mut p = vec![0.0];
+            for v in e {
+                p.push(p.last().unwrap() + v);
+            }
+            p
+        })
+        .collect();
+    let freqs: Vec<Vec<f64>> = frfs
+        .iter()
+        .map(|f| f.omega.iter().map(|w| w / TAU).collect())
+        .collect();
+    let range = |o: usize, a: f64, b: f64| {
+        let f = &freqs[o];
+        (f.partition_point(|&x| x < a), f.partition_point(|&x| x <= b))
+    };
+    let Some(grid) = freqs.first() else {
+        return Vec::new();
+    };
+    let df = if grid.len() > 1 {
+        (grid[grid.len() - 1] - grid[0]) / (grid.len() - 1) as f64
+    } else {
+        1.0
+    };
+    let mut cands: Vec<Misfit> = Vec::new();
+    for &fc in grid.iter().filter(|&&f| f >= core.0 && f <= core.1).step_by(2) {
+        let hw = (HALF_WIDTH * fc).max(4.0 * df);
+        let (a, b) = (fc - hw, fc + hw);
+        let (mut s, mut m) = (0.0, 0usize);
+        let mut worst = (0, 0.0f64);
+        for o in 0..frfs.len() {
+            let (i, j) = range(o, a, b);
+            if j <= i {
+                continue;
+            }
+            let so = pre[o][j] - pre[o][i];
+            s += so;
+            m += j - i;
+            let r = (so / (j - i) as f64).sqrt();
+            if r > worst.1 {
+                worst = (o, r);
+            }
+        }
+        if m == 0 {
+            continue;
+        }
+        let z = (s - m as f64) / (m as f64).sqrt();
+        if z > Z_MIN && s - m as f64 > EXCESS_MIN {
+            // the line with the largest summed residual
+            let (mut best, mut peak_hz) = (-1.0, fc);
+            for o in 0..frfs.len() {
+                let (i, j) = range(o, a, b);
+                for k in i..j {
+                    if e2[o][k] > best {
+                        best = e2[o][k];
+                        peak_hz = freqs[o][k];
+                    }
+                }
+            }
+            cands.push(Misfit {
+                from_hz: a,
+                to_hz: b,
+                z,
+                peak_hz,
+                worst,
+            });
+        }
+    }
+    cands.sort_by(|a, b| b.z.total_cmp(&a.z));
+    let mut out: Vec<Misfit> = Vec::new();
+    for c in cands {
+        let clear = |w: (f64, f64)| c.to_hz < w.0 || c.from_hz > w.1;
+        if out.iter().all(|o| clear((o.from_hz, o.to_hz))) && exclude.iter().all(|&w| clear(w))
+        {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The largest magnitude of a mode's own term `A/(iω − s) + Ā/(iω − s̄)` at the two lines of
+/// `omega` \[rad/s\] nearest to its damped frequency: its peak as the lines show it (`|A|/σ`
+/// for a mode resolved by the lines, less for one narrower than their spacing, and finite for
+/// every mode).
+pub(crate) fn line_peak(a: Complex64, s: Complex64, omega: &[f64]) -> f64 {
+    if omega.is_empty() {
+        return 0.0;
+    }
+    let k = omega.partition_point(|&w| w < s.im);
+    let term = |w: f64| {
+        let x = Complex64::new(0.0, w);
+        (a / (x - s) + a.conj() / (x - s.conj())).norm()
+    };
+    let lo = if k > 0 { term(omega[k - 1]) } else { 0.0 };
+    let hi = if k < omega.len() { term(omega[k]) } else { 0.0 };
+    lo.max(hi)
+}
+
+/// The line peak ([`line_peak`]) of every pole in every channel over the noise at the pole
+/// (`noise_at(o, f_hz)`), largest over the channels.
+fn peak_over_noise(
+    frfs: &[BandFrf],
+    poles: &[Complex64],
+    noise_at: &dyn Fn(usize, f64) -> f64,
+) -> Option<Vec<f64>> {
+    let fit = lsfd::lsfd(frfs, poles)?;
+    Some(
+        poles
+            .iter()
+            .enumerate()
+            .map(|(r, s)| {
+                (0..frfs.len())
+                    .map(|o| {
+                        line_peak(fit.residues[o][r], *s, &frfs[o].omega)
+                            / noise_at(o, pole_freq_hz(*s))
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect(),
+    )
+}
+
+/// The result of [`augment`].
+pub(crate) struct Augmented {
+    /// Final poles of the sub-band (refined if `refined`).
+    pub poles: Vec<Complex64>,
+    /// Which of them were added here.
+    pub added: Vec<bool>,
+    /// The poles were replaced by their variable-projection refinement.
+    pub refined: bool,
+}
+
+/// Add poles to `poles` (the sub-band `(lo, hi)`'s LSCF modes) until the fit of `frfs`
+/// (weighted by `1/σ`) is at the noise in `core`, or nothing more can be added.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn augment(
+    frfs: &[BandFrf],
+    poles: &[Complex64],
+    band: (f64, f64),
+    core: (f64, f64),
+    max_damping: f64,
+    min_sep: &dyn Fn(f64) -> f64,
+    min_peak_over_noise: f64,
+    noise_at: &dyn Fn(usize, f64) -> f64,
+) -> Augmented {
+    let physical = |p: &[Complex64]| {
+        p.iter().all(|s| {
+            let (f, z) = (pole_freq_hz(*s), pole_damping(*s));
+            f >= band.0 && f <= band.1 && z > 0.0 && z < max_damping
+        })
+    };
+    let omega_max = TAU * band.1 * 2.0;
+    let df = frfs
+        .iter()
+        .filter(|f| f.omega.len() > 1)
+        .map(|f| (f.omega[f.omega.len() - 1] - f.omega[0]) / TAU / (f.omega.len() - 1) as f64)
+        .fold(0.0, f64::max);
+    let zeta_added_max = if poles.is_empty() {
+        ADDED_DAMPING_ALONE
+    } else {
+        let mut z: Vec<f64> = poles.iter().map(|s| pole_damping(*s)).collect();
+        (ADDED_DAMPING_FACTOR * super::noise::median(&mut z)).max(ADDED_DAMPING_MIN)
+    };
+    let mut cur = poles.to_vec();
+    let mut added = vec![false; cur.len()];
+    let mut refined = false;
+    let cost = |p: &[Complex64]| lsfd::lsfd(frfs, p).map(|f| f.cost);
+    let Some(e2) = residuals(frfs, &cur) else {
+        return Augmented {
+            poles: cur,
+            added,
+            refined,
+        };
+    };
+    let mut exclude: Vec<(f64, f64)> = Vec::new();
+    let mut mis = misfits(frfs, &e2, core, &exclude);
+    let mut tries = 0;
+    let mut base_cost: Option<f64> = None;
+    while let Some(w) = mis.first().copied() {
+        if tries >= MAX_TRIES {
+            break;
+        }
+        tries += 1;
+        // the current poles at their best (so that a gain is the new pole's, not a refinement's)
+        if base_cost.is_none() {
+            if !cur.is_empty() {
+                if let Some((p, _)) = lsfd::refine(frfs, &cur, omega_max, 40) {
+                    if physical(&p) && p.len() == cur.len() {
+                        cur = p;
+                        refined = true;
+                    }
+                }
+            }
+            base_cost = cost(&cur);
+        }
+        let Some(c0) = base_cost else { break };
+        let zeta0 = {
+            let mut z: Vec<f64> = cur.iter().map(|s| pole_damping(*s)).collect();
+            super::noise::median(&mut z).clamp(0.005, 0.05)
+        };
+        let zeta0 = if cur.is_empty() { 0.015 } else { zeta0 };
+        // the new pole, first fitted on its window alone (with the poles there), so that it
+        // does not run to the sub-band's largest misfit elsewhere
+        let mut start = pole_from(w.peak_hz, zeta0);
+        let half = 0.5 * (w.to_hz - w.from_hz);
+        let (wa, wb) = (w.from_hz - half, w.to_hz + half);
+        let local_frfs = restrict(frfs, wa, wb);
+        let mut local: Vec<Complex64> = cur
+            .iter()
+            .copied()
+            .filter(|s| (wa..=wb).contains(&pole_freq_hz(*s)))
+            .collect();
+        local.push(start);
+        if let Some((p, _)) = lsfd::refine(&local_frfs, &local, omega_max, 40) {
+            let s = *p.last().unwrap();
+            if (wa..=wb).contains(&pole_freq_hz(s))
+                && pole_damping(s) > 0.0
+                && pole_damping(s) < max_damping
+            {
+                start = s;
+            }
+        }
+        let mut trial = cur.clone();
+        trial.push(start);
+        let mut accepted = false;
+        let refined_trial = lsfd::refine(frfs, &trial, omega_max, 60);
+        if refined_trial.is_none() && std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
+            eprintln!("    refine failed");
+        }
+        if let Some((p, _)) = refined_trial {
+            let new = *p.last().unwrap();
+            let f_new = pole_freq_hz(new);
+            let distinct = p[..p.len() - 1]
+                .iter()
+                .all(|s| (pole_freq_hz(*s) - f_new).abs() > min_sep(f_new));
+            // an added mode must be resolved by the lines (half-power band ≥ one line) and
+            // not much wider than the modes of the diagram (a broad pole that soaks up a
+            // misfit of the residual terms is no mode)
+            let z_new = pole_damping(new);
+            let resolved = 2.0 * z_new * f_new >= df;
+            let narrow = z_new <= zeta_added_max;
+            let distinct = distinct && resolved && narrow;
+            // a real mode elsewhere in the sub-band (missed by LSCF) is as welcome
+            let in_window = f_new >= band.0 && f_new <= band.1;
+            if std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
+                eprintln!("    trial -> {:?} physical {} distinct {distinct} in_window {in_window} gain {:?} peak {:?}", p.iter().map(|s| ((pole_freq_hz(*s) * 100.0).round() / 100.0, (pole_damping(*s) * 1e4).round() / 1e4)).collect::<Vec<_>>(), physical(&p), cost(&p).map(|c| c0 - c), peak_over_noise(frfs, &p, noise_at).map(|v| v.last().copied()));
+            }
+            if physical(&p) && distinct && in_window {
+                if let (Some(c1), Some(pk)) = (cost(&p), peak_over_noise(frfs, &p, noise_at)) {
+                    if c0 - c1 > MIN_GAIN && *pk.last().unwrap() >= min_peak_over_noise {
+                        cur = p;
+                        added.push(true);
+                        refined = true;
+                        base_cost = Some(c1);
+                        accepted = true;
+                    }
+                }
+            }
+        }
+        if std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
+            eprintln!("  window {:.1}-{:.1} z {:.1} peak {:.1} Hz: accepted {accepted}, poles {:?}", w.from_hz, w.to_hz, w.z, w.peak_hz, cur.iter().map(|s| (pole_freq_hz(*s) * 100.0).round() / 100.0).collect::<Vec<_>>());
+        }
+        if !accepted {
+            exclude.push((w.from_hz, w.to_hz));
+        }
+        let Some(e2) = residuals(frfs, &cur) else {
+            break;
+        };
+        mis = misfits(frfs, &e2, core, &exclude);
+    }
+    Augmented {
+        poles: cur,
+        added,
+        refined,
+    }
+}
