@@ -92,7 +92,11 @@ fn run(seeds: std::ops::Range<u64>) -> Totals {
         );
         if s.spurious > 0 {
             for m in &r.modes {
-                if !d.modes.iter().any(|t| (t.freq_hz / m.freq_hz - 1.0).abs() < 0.01) {
+                if !d
+                    .modes
+                    .iter()
+                    .any(|t| (t.freq_hz / m.freq_hz - 1.0).abs() < 0.01)
+                {
                     println!(
                         "   spurious {:.2} Hz ζ {:.2} % over noise {:?}",
                         m.freq_hz,
@@ -183,7 +187,11 @@ fn every_mode_four_times_over_the_floor_is_found() {
         t.found,
         t.required
     );
-    assert!(t.spurious as f64 <= 0.2 * t.draws as f64, "{} spurious", t.spurious);
+    assert!(
+        t.spurious as f64 <= 0.2 * t.draws as f64,
+        "{} spurious",
+        t.spurious
+    );
     // 95 % of the modes ≥ 20× the floor: frequency within 0.1 %, damping within 10 %
     // (measured on seeds 1–24: 0.066 % and 5.5 %)
     assert!(quantile(&mut t.f_err_strong, 0.95) < 1e-3);
@@ -252,12 +260,21 @@ fn one_seed() {
     if std::env::var_os("FEEDDRIVE_DIAGRAM").is_some() {
         for p in &r.diagram.poles {
             if p.freq_hz > 340.0 && p.freq_hz < 480.0 {
-                println!("  order {} {:.2} Hz ζ {:.3} % {:?}", p.order, p.freq_hz, p.damping_ratio * 100.0, p.status);
+                println!(
+                    "  order {} {:.2} Hz ζ {:.3} % {:?}",
+                    p.order,
+                    p.freq_hz,
+                    p.damping_ratio * 100.0,
+                    p.status
+                );
             }
         }
     }
     for f in &r.fit {
-        println!("fit {}: {:.2}× noise, {:?}", f.channel, f.rms_over_noise, f.noise);
+        println!(
+            "fit {}: {:.2}× noise, {:?}",
+            f.channel, f.rms_over_noise, f.noise
+        );
     }
     for w in &r.warnings {
         println!("warning: {w}");

@@ -70,8 +70,8 @@ pub use modal::{
     identify_position, ChannelFit, ChannelParticipation, IdentifiedMode, PositionModal,
 };
 pub(crate) use modal_table::modal_table_from_text;
-pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, ModalTableRow};
+pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use options::{IdentifyOptions, Weighting};
 pub use plot::stabilisation_svg;
 pub use stabilisation::{DiagramPole, PoleStatus, StabilisationDiagram};

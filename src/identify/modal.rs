@@ -2,12 +2,12 @@
 //! clustering, pole refinement, LSFD residues, participation per channel, fit quality and the
 //! damping cross-checks.
 
+use super::augment::{self, restrict};
 use super::crosscheck::{self, DampingCheck};
 use super::lscf::{pole_damping, pole_freq_hz, pole_from, BandFrf, Lscf};
 use super::lsfd;
 use super::noise::{self, NoiseModel};
 use super::stabilisation::{self, StabilisationDiagram, StabilityRules};
-use super::augment::{self, restrict};
 use super::subband;
 use super::{IdentifyError, IdentifyOptions, PositionFrfs, Weighting};
 use num_complex::Complex64;
@@ -141,11 +141,17 @@ fn reweighted(frfs: &[BandFrf], weighting: Weighting) -> Vec<BandFrf> {
             let w = match weighting {
                 Weighting::Noise => f.w.clone(),
                 Weighting::Uniform => vec![1.0 / rms; f.h.len()],
-                Weighting::InverseMagnitude => f
-                    .h
-                    .iter()
-                    .map(|z| 1.0 / if z.norm() > 1e-12 * rms { z.norm() } else { rms })
-                    .collect(),
+                Weighting::InverseMagnitude => {
+                    f.h.iter()
+                        .map(|z| {
+                            1.0 / if z.norm() > 1e-12 * rms {
+                                z.norm()
+                            } else {
+                                rms
+                            }
+                        })
+                        .collect()
+                }
             };
             BandFrf { w, ..f.clone() }
         })
@@ -318,8 +324,21 @@ pub fn identify_position(
                 sb.hi,
                 sb.core.0,
                 sb.core.1,
-                clusters.iter().map(|c| ((c.freq_hz * 100.0).round() / 100.0, (c.damping_ratio * 1e4).round() / 1e4, c.count)).collect::<Vec<_>>(),
-                aug.poles.iter().map(|s| ((pole_freq_hz(*s) * 100.0).round() / 100.0, (pole_damping(*s) * 1e4).round() / 1e4)).collect::<Vec<_>>()
+                clusters
+                    .iter()
+                    .map(|c| (
+                        (c.freq_hz * 100.0).round() / 100.0,
+                        (c.damping_ratio * 1e4).round() / 1e4,
+                        c.count
+                    ))
+                    .collect::<Vec<_>>(),
+                aug.poles
+                    .iter()
+                    .map(|s| (
+                        (pole_freq_hz(*s) * 100.0).round() / 100.0,
+                        (pole_damping(*s) * 1e4).round() / 1e4
+                    ))
+                    .collect::<Vec<_>>()
             );
         }
         // without additions, the LSCF values unless refinement was asked for
@@ -373,9 +392,7 @@ pub fn identify_position(
                 stable_count: count,
                 residues: (0..sub.len()).map(|o| sfit.residues[o][r]).collect(),
                 h_n: (0..sub.len())
-                    .map(|o| {
-                        lsfd::synthesise(&poles, &sfit, o, sub[o].order, &[TAU * f])[0].norm()
-                    })
+                    .map(|o| lsfd::synthesise(&poles, &sfit, o, sub[o].order, &[TAU * f])[0].norm())
                     .collect(),
             });
         }

@@ -177,8 +177,7 @@ mod tests {
             let h: Vec<Complex64> = h0
                 .iter()
                 .map(|z| {
-                    let s = (0.015 * 0.015 * z.norm_sqr() + floor * floor).sqrt()
-                        / 2f64.sqrt();
+                    let s = (0.015 * 0.015 * z.norm_sqr() + floor * floor).sqrt() / 2f64.sqrt();
                     z + Complex64::new(s * rng.next_gaussian(), s * rng.next_gaussian())
                 })
                 .collect();
