@@ -1,0 +1,315 @@
+//! Stage *explain*: every candidate fitted, greedy, one effect at a time (BIC, plausible
+//! ranges, rivals), with a backfit of earlier choices once later effects are in.
+
+use super::candidates::{self, apply, Candidate};
+use super::problem::{cosine, fit_candidate, Evaluation, Fitted, Problem};
+use super::{CandidateScore, DiagnoseOptions};
+use crate::model::DriveModel;
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+
+/// What the explain stage found: the effects added (in order), every candidate's score, the
+/// ambiguous set, the best implausible fit, and the evidence sentences.
+pub(super) struct Explained {
+    /// `ln n` of the BIC.
+    pub(super) ln_n: f64,
+    /// Every candidate fitted, per step.
+    pub(super) scores: Vec<CandidateScore>,
+    /// The effects added, in order.
+    pub(super) added: Vec<Fitted>,
+    /// The baseline with them.
+    pub(super) current: DriveModel,
+    /// Candidates as good as the best where the first step stopped ambiguous.
+    pub(super) ambiguous_with: Vec<String>,
+    /// The best two of an ambiguous step.
+    pub(super) ambiguous_best: Option<(Fitted, Fitted)>,
+    /// Why (sentences).
+    pub(super) evidence: Vec<String>,
+    /// The best implausible fit, described, and its BIC.
+    pub(super) partial: Option<(String, f64)>,
+}
+
+/// Fit every candidate on `prob` from `baseline` (whose evaluation is `e0`, χ² `chi2_0`,
+/// significance threshold `threshold`) and add the best, one at a time (module docs of
+/// [`super`], step 4–5).
+pub(super) fn explain(
+    prob: &Problem<'_>,
+    baseline: &DriveModel,
+    e0: &Evaluation,
+    chi2_0: f64,
+    threshold: f64,
+    opts: &DiagnoseOptions,
+) -> Explained {
+    let n = prob.n();
+    let ln_n = (n.max(2) as f64).ln();
+    let mut scores = Vec::new();
+    let mut added: Vec<Fitted> = Vec::new();
+    let mut current = baseline.clone();
+    let mut chi2_current = chi2_0;
+    let mut r_current = e0.residuals.clone();
+    let mut ambiguous_with = Vec::new();
+    let mut ambiguous_best: Option<(Fitted, Fitted)> = None;
+    let mut evidence = Vec::new();
+    let mut partial: Option<String> = None;
+    let mut partial_bic = f64::INFINITY;
+    // the candidates are fitted even when the baseline's χ² is within its quantile: a
+    // one-parameter discrepancy (a 15 % soft nut) can hide in a χ²(n) test over many
+    // features, but not in the likelihood-ratio test of the BIC gain (Δχ² ≥ 10 + ln n for
+    // one parameter: p ≈ 2e-4 per candidate under the null)
+    {
+        for step in 0..opts.max_effects {
+            let used: Vec<String> = added.iter().map(|f| f.cand.id.clone()).collect();
+            let cands: Vec<Candidate> = candidates::candidates(&current)
+                .into_iter()
+                .filter(|c| !used.contains(&c.id))
+                .collect();
+            let mut fitted: Vec<Fitted> = cands
+                .par_iter()
+                .filter_map(|c| fit_candidate(prob, &current, c, opts.grid, None, None))
+                .collect();
+            if fitted.is_empty() {
+                break;
+            }
+            let bic = |f: &Fitted| f.chi2 + f.cand.params.len() as f64 * ln_n;
+            fitted.sort_by(|a, b| bic(a).total_cmp(&bic(b)).then(a.cand.id.cmp(&b.cand.id)));
+            // a fit outside its plausible range (or on a bound) is not an explanation: the
+            // plausible ones decide, in BIC order; the best implausible one is reported
+            let (mut ok, implausible): (Vec<Fitted>, Vec<Fitted>) =
+                fitted.into_iter().partition(Fitted::plausible);
+            if let Some(f) = implausible.first() {
+                if ok
+                    .first()
+                    .is_none_or(|b| bic(f) < bic(b) - opts.min_bic_gain)
+                {
+                    if partial.is_none() {
+                        partial = Some(f.describe());
+                        partial_bic = bic(f);
+                    }
+                    evidence.push(format!(
+                        "step {step}: the best fit `{}` needs {}: outside the plausible range, so not an explanation{}",
+                        f.cand.id,
+                        f.describe_values(),
+                        ok.first().map_or(String::new(), |b| format!(
+                            "; the best plausible candidate `{}` is worse by {:.1} in BIC",
+                            b.cand.id,
+                            bic(b) - bic(f)
+                        ))
+                    ));
+                }
+            }
+            let n_ok = ok.len();
+            ok.extend(implausible);
+            let fitted = ok;
+            let best_dr = &fitted[0].residuals - &r_current;
+            let excess = (chi2_current - n as f64).max(1e-12);
+            // prediction on held-out positions for the two best of the first step
+            let mut held: BTreeMap<String, f64> = BTreeMap::new();
+            if step == 0 && prob.positions.len() >= 3 {
+                for f in fitted.iter().take(2) {
+                    let mut tot = 0.0;
+                    let mut cnt = 0usize;
+                    for leave in 0..prob.positions.len() {
+                        let keep: Vec<usize> =
+                            (0..prob.positions.len()).filter(|&i| i != leave).collect();
+                        let start = Some(f.values.as_slice());
+                        if let Some(ff) =
+                            fit_candidate(prob, &current, &f.cand, opts.grid, Some(&keep), start)
+                        {
+                            let m = apply(&current, &f.cand, &ff.values);
+                            if let Ok(e) = prob.evaluate_with(&m, Some(&[leave])) {
+                                tot += e.residuals.norm_squared();
+                                cnt += e.residuals.len();
+                            }
+                        }
+                    }
+                    if cnt > 0 {
+                        held.insert(f.cand.id.clone(), tot / cnt as f64);
+                    }
+                }
+            }
+            for f in &fitted {
+                let dr = &f.residuals - &r_current;
+                scores.push(CandidateScore {
+                    effect: f.cand.id.clone(),
+                    score: bic(f),
+                    chi2: f.chi2,
+                    removed_fraction: (chi2_current - f.chi2) / excess,
+                    params: f
+                        .cand
+                        .params
+                        .iter()
+                        .zip(&f.values)
+                        .map(|(p, v)| (p.name.clone(), *v))
+                        .collect(),
+                    sigma: f
+                        .cand
+                        .params
+                        .iter()
+                        .zip(&f.sigma)
+                        .map(|(p, v)| (p.name.clone(), *v))
+                        .collect(),
+                    at_bound: f.at_bound,
+                    plausible: f.plausible(),
+                    step,
+                    held_out_chi2_per_feature: held.get(&f.cand.id).copied(),
+                    parallel_to_best: cosine(&dr, &best_dr),
+                });
+            }
+            let b0 = bic(&fitted[0]);
+            let gain = chi2_current - b0;
+            if n_ok == 0 {
+                break;
+            }
+            if gain < opts.min_bic_gain {
+                evidence.push(format!(
+                    "step {step}: the best candidate `{}` lowers the BIC by only {gain:.1} (< {}): not added",
+                    fitted[0].cand.id, opts.min_bic_gain
+                ));
+                break;
+            }
+            let rivals: Vec<&Fitted> = fitted[1..n_ok]
+                .iter()
+                .filter(|f| bic(f) - b0 < opts.ambiguity_bic)
+                .collect();
+            let removed_total = (chi2_0 - fitted[0].chi2) / (chi2_0 - n as f64).max(1e-12);
+            if !rivals.is_empty() && removed_total < opts.explained_fraction {
+                evidence.push(format!(
+                    "step {step}: `{}` and {} rival(s) within {} of the BIC each remove only part of the excess ({:.0} % of it for the best): none explains the gap",
+                    fitted[0].cand.id,
+                    rivals.len(),
+                    opts.ambiguity_bic,
+                    removed_total * 100.0
+                ));
+                break;
+            }
+            if !rivals.is_empty() {
+                ambiguous_with = std::iter::once(fitted[0].cand.id.clone())
+                    .chain(rivals.iter().map(|f| f.cand.id.clone()))
+                    .collect();
+                evidence.push(format!(
+                    "step {step}: `{}` (BIC {:.1}) and {} explain the data about equally (within {} of the BIC)",
+                    fitted[0].cand.id,
+                    b0,
+                    rivals.iter().map(|f| format!("`{}` ({:.1})", f.cand.id, bic(f))).collect::<Vec<_>>().join(", "),
+                    opts.ambiguity_bic
+                ));
+                let mut it = fitted.into_iter();
+                let first = it.next().expect("non-empty");
+                let second = it.next().expect("a rival exists");
+                ambiguous_best = Some((first, second));
+                break;
+            }
+            let best = fitted.into_iter().next().expect("non-empty");
+            let runner = scores
+                .iter()
+                .filter(|s| s.step == step && s.effect != best.cand.id && s.plausible)
+                .min_by(|a, b| a.score.total_cmp(&b.score));
+            evidence.push(format!(
+                "step {step}: `{}` fitted {} lowers χ² from {:.1} to {:.1} (BIC gain {gain:.1}){}",
+                best.cand.id,
+                best.cand
+                    .params
+                    .iter()
+                    .zip(best.values.iter().zip(&best.sigma))
+                    .map(|(p, (v, s))| format!("{} = {v:.4} ± {s:.2}", p.name))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                chi2_current,
+                best.chi2,
+                runner.map_or(String::new(), |r| format!(
+                    "; runner-up `{}` reaches χ² {:.1} (BIC {:.1} higher)",
+                    r.effect,
+                    r.chi2,
+                    r.score - b0
+                ))
+            ));
+            current = apply(&current, &best.cand, &best.values);
+            chi2_current = best.chi2;
+            r_current = best.residuals.clone();
+            added.push(best);
+            if chi2_current <= threshold {
+                break;
+            }
+        }
+    }
+    if added.len() >= 2 {
+        // backfitting: with the later effects in place, is an earlier choice still the best?
+        // (greedy steps can pick a mimic first when two effects act at once)
+        let first_step: Vec<String> = {
+            let mut v: Vec<&CandidateScore> = scores.iter().filter(|c| c.step == 0).collect();
+            v.sort_by(|a, b| a.score.total_cmp(&b.score));
+            v.iter().take(5).map(|c| c.effect.clone()).collect()
+        };
+        for i in 0..added.len() {
+            let others: Vec<&Fitted> = added
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| *k != i)
+                .map(|(_, f)| f)
+                .collect();
+            let mut rest = baseline.clone();
+            for f in &others {
+                rest = apply(&rest, &f.cand, &f.values);
+            }
+            let ids: Vec<String> = others.iter().map(|f| f.cand.id.clone()).collect();
+            let pool: Vec<Candidate> = candidates::candidates(&rest)
+                .into_iter()
+                .filter(|c| first_step.contains(&c.id) && !ids.contains(&c.id))
+                .collect();
+            // each alternative for slot i, then the other effects refitted once on top of it
+            let trial = |c: &Candidate| -> Option<(Fitted, Vec<Fitted>, DriveModel, f64)> {
+                let fi = fit_candidate(prob, &rest, c, opts.grid, None, None)
+                    .filter(Fitted::plausible)?;
+                let mut m = apply(baseline, &fi.cand, &fi.values);
+                let mut refit = Vec::new();
+                let mut chi2 = fi.chi2;
+                for f in &others {
+                    let g = fit_candidate(prob, &m, &f.cand, opts.grid, None, Some(&f.values))
+                        .filter(Fitted::plausible)?;
+                    m = apply(&m, &g.cand, &g.values);
+                    chi2 = g.chi2;
+                    refit.push(g);
+                }
+                Some((fi, refit, m, chi2))
+            };
+            let best = pool
+                .par_iter()
+                .filter_map(trial)
+                .min_by(|a, b| a.3.total_cmp(&b.3).then(a.0.cand.id.cmp(&b.0.cand.id)));
+            if let Some((b, refit, m, chi2)) = best {
+                if chi2 < chi2_current - 1.0 && b.cand.id != added[i].cand.id {
+                    evidence.push(format!(
+                        "backfit: with the other effect(s) refitted, `{}` replaces `{}` (χ² {:.1} → {:.1})",
+                        b.cand.id, added[i].cand.id, chi2_current, chi2
+                    ));
+                    current = m;
+                    let mut next = vec![b];
+                    next.extend(refit);
+                    added = next;
+                    break;
+                }
+            }
+        }
+    }
+    // a fitted factor far outside the tolerance the model claims is itself a finding
+    for f in &added {
+        for (p, v) in f.cand.params.iter().zip(&f.values) {
+            if p.name.ends_with("factor") && !(0.5..=2.0).contains(v) {
+                evidence.push(format!(
+                    "`{}` needs {} = {v:.3}, far outside the few percent the model tolerance assumes: the fit is a stand-in, the model's form (or the data's pairing) may be what is wrong",
+                    f.cand.id, p.name
+                ));
+            }
+        }
+    }
+    Explained {
+        ln_n,
+        scores,
+        added,
+        current,
+        ambiguous_with,
+        ambiguous_best,
+        evidence,
+        partial: partial.map(|p| (p, partial_bic)),
+    }
+}
