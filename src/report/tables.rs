@@ -86,6 +86,7 @@ pub(crate) fn read_measured_text(path: &Path) -> Result<String, ReportError> {
                  text file"
             ),
         },
+        crate::limits::ReadTextError::Io(io) => read_error(path, io.to_string()),
         e => read_error(path, e.to_string()),
     })
 }
