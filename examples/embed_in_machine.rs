@@ -503,10 +503,21 @@ fn main() -> Result<(), AnyError> {
          X; X table lateral deflection max {:.4} µm",
         lateral * 1e6
     );
+    // T + V is measured from the static equilibrium: a settled drive reads 0 up to round-off
+    // (a few 1e-9 J either side), which is shown as such rather than as a negative energy
+    let energy = |e: f64| {
+        if e.abs() < 1e-6 * e_peak {
+            format!("0 (|E| < {:.0e} J)", 1e-6 * e_peak)
+        } else {
+            format!("{:.3} mJ", e * 1e3)
+        }
+    };
     println!(
-        "vibration and motion energy of both drives: peak {e_peak:.3e} J, at the end of the \
-         commands {e_cmd_end:.3e} J, {SETTLE} s later {e_end:.3e} J (decaying: the coupling is \
-         stable)",
+        "vibration and motion energy of both drives: peak {}, at the end of the commands {}, \
+         {SETTLE} s later {} (decaying: the coupling is stable)",
+        energy(e_peak),
+        energy(e_cmd_end),
+        energy(e_end),
     );
     println!(
         "\n{:.2} s simulated ({n} steps of two drives, a workpiece, Rapier) in {:.1} s wall time; \
