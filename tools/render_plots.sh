@@ -28,7 +28,7 @@ fi
 if [[ $run == 1 ]]; then
     cargo build --release --bins --examples
     fd=target/release/feeddrive
-    # docs/img/modes.png is this one, rendered
+    # docs/img/modes.png and docs/img/bode.png are these two, rendered
     "$fd" modes --max-hz 1100 --positions-mm 50,100,150,200,250,300,350 --plot "$dir/modes.svg" >/dev/null
     "$fd" frf --input motor.torque --output motor.angle --to-hz 1100 \
         --out "$dir/frf.csv" --plot "$dir/bode.svg"
