@@ -34,6 +34,10 @@ fn data_in(
         band_hz,
         perturb: 0.0,
         seed: 3,
+        // these level tests were designed on time-domain data with relative noise only; the
+        // absolute floor (synth's default since the realistic-data work) buries the 974 Hz
+        // mode backlash moves at the lower level: realistic level data are an open point
+        floor: 0.0,
         ..Default::default()
     };
     let (_, rows) = diagnose::synth::synthesize_levels(

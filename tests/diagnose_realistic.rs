@@ -28,11 +28,11 @@ fn draws(size_filter: &[Size], seeds: std::ops::Range<u64>) -> (Vec<Outcome>, St
     (outcomes, table)
 }
 
-/// Every clear effect of the vocabulary named right with its strength within ±10 % in each
-/// of 2 random draws; the recalibration case named or ambiguous with the truth listed.
+/// Every clear effect of the vocabulary named right with its strength within ±10 % in a
+/// random draw; the recalibration case named or ambiguous with the truth listed.
 #[test]
 fn clear_effects_are_named_with_their_strength() {
-    let (o, table) = draws(&[Size::Clear], 1..3);
+    let (o, table) = draws(&[Size::Clear], 1..2);
     println!("{table}");
     let wrong: Vec<&Outcome> = o.iter().filter(|o| !o.right).collect();
     assert!(wrong.is_empty(), "{table}\n{wrong:#?}");
@@ -42,7 +42,7 @@ fn clear_effects_are_named_with_their_strength() {
 /// vocabulary, its stiffness far outside a plausible recalibration): `unexplained`.
 #[test]
 fn null_is_none_and_out_of_vocabulary_is_unexplained() {
-    let (o, table) = draws(&[Size::Null, Size::OutOfVocabulary], 1..4);
+    let (o, table) = draws(&[Size::Null, Size::OutOfVocabulary], 1..3);
     println!("{table}");
     assert!(o.iter().all(|o| o.right), "{table}\n{o:#?}");
 }

@@ -212,16 +212,18 @@ pub fn standard_cases() -> Vec<Case> {
             &[("nut-preload", 600.0)],
             Some("nut-preload"),
         ),
+        // the file's coupling (factor 1) shows only as a small shift of the axial–torsional
+        // mode when the floor buries the torsional one: that is the marginal size here
         case(
             "coupling-compliance",
             Clear,
-            &[("coupling-compliance", 1.0)],
+            &[("coupling-compliance", 0.5)],
             Some("coupling-compliance"),
         ),
         case(
             "coupling-compliance",
             Marginal,
-            &[("coupling-compliance", 2.0)],
+            &[("coupling-compliance", 1.0)],
             Some("coupling-compliance"),
         ),
         case(
