@@ -141,6 +141,9 @@ fn headline_details(d: &diagnose::Diagnosis) -> String {
             out.push_str(&format!("  {e}: {}{bound}\n", vals.join(", ")));
         }
     }
+    for w in &d.warnings {
+        out.push_str(&format!("  warning: {w}\n"));
+    }
     if let Some(p) = &d.partial {
         out.push_str(&format!(
             "  best partial candidate (implausible, not named): {p}\n"

@@ -1,7 +1,7 @@
 //! Bounded least squares: a coarse grid over the box, then Levenberg–Marquardt (Marquardt
 //! 1963: `(JᵀJ + μ·diag(JᵀJ)) δ = −Jᵀr`) with steps projected onto the bounds and a
 //! forward-difference Jacobian, on our own nalgebra matrices (no second nalgebra version
-//! through an optimisation crate, `../shared/CRATES.md`).
+//! through an optimisation crate: the maintained ones pin another nalgebra).
 
 use super::candidates::{Param, Scale};
 use nalgebra::{DMatrix, DVector};

@@ -143,6 +143,18 @@ impl DiagnoseOptions {
     }
 }
 
+impl std::fmt::Display for Verdict {
+    /// The JSON's spelling: `named`, `ambiguous`, `unexplained`, `none`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Verdict::Named => "named",
+            Verdict::Ambiguous => "ambiguous",
+            Verdict::Unexplained => "unexplained",
+            Verdict::None => "none",
+        })
+    }
+}
+
 impl Default for DiagnoseOptions {
     fn default() -> Self {
         DiagnoseOptions {
@@ -310,6 +322,11 @@ pub struct Diagnosis {
     pub located: Vec<String>,
     /// Why the winner won (sentences).
     pub evidence: Vec<String>,
+    /// What a reader must not miss (also at the top of the report and under the console
+    /// verdict): a fitted value outside what the model's tolerance assumes, a poor prediction
+    /// of a position left out of the fit, a named explanation that leaves a significant
+    /// misfit.
+    pub warnings: Vec<String>,
     /// Effects not tested by a linear model.
     pub not_tested: Vec<String>,
     /// FRF-level error per octave band, position and channel pair (FRF data only).
@@ -571,6 +588,7 @@ pub fn diagnose(
             _ => {}
         }
     }
+    let warnings = warnings(&evidence, &scores, verdict, &effects, chi2_after, threshold);
     Ok(Diagnosis {
         verdict,
         effect,
@@ -593,6 +611,7 @@ pub fn diagnose(
         findings,
         located,
         evidence,
+        warnings,
         not_tested: if level_dependence.is_some() {
             vec![]
         } else {
@@ -611,4 +630,42 @@ pub fn diagnose(
         options: opts.clone(),
         updated,
     })
+}
+
+/// The warnings a reader must not miss ([`Diagnosis::warnings`]).
+fn warnings(
+    evidence: &[String],
+    scores: &[CandidateScore],
+    verdict: Verdict,
+    effects: &[String],
+    chi2_after: f64,
+    threshold: f64,
+) -> Vec<String> {
+    let mut w: Vec<String> = evidence
+        .iter()
+        .filter(|e| e.contains("far outside") || e.contains("fits far better"))
+        .cloned()
+        .collect();
+    if verdict == Verdict::Named {
+        if let Some(h) = effects.first().and_then(|e| {
+            scores
+                .iter()
+                .find(|c| c.step == 0 && &c.effect == e)
+                .and_then(|c| c.held_out_chi2_per_feature)
+        }) {
+            if h > 4.0 {
+                w.push(format!(
+                    "poor prediction: fitted on all positions but one, `{}` predicts the one left out with χ² {h:.1} per feature (≈ 1 expected): the fit may be a stand-in",
+                    effects[0]
+                ));
+            }
+        }
+        if chi2_after > threshold {
+            w.push(format!(
+                "model-form mismatch: with {} added, χ² {chi2_after:.1} stays above the noise level {threshold:.1}",
+                effects.join(" + ")
+            ));
+        }
+    }
+    w
 }

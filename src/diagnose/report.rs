@@ -84,10 +84,17 @@ pub fn write(d: &mut Diagnosis, dir: &Path, source: Option<&Path>) -> Result<(),
         if d.verdict == Verdict::Named {
             all.push(series("updated", &c.updated, false));
         }
+        let unit = match (
+            crate::linear::Channel::parse(&c.input),
+            crate::linear::Channel::parse(&c.output),
+        ) {
+            (Ok(i), Ok(o)) => crate::linear::frf_unit(&i, &o),
+            _ => "SI".to_string(),
+        };
         bode_svg(
             &dir.join(name),
             &format!("{} → {} at {:.0} mm", c.input, c.output, c.position_m * 1e3),
-            "SI",
+            &unit,
             &all,
         )?;
     }
@@ -187,6 +194,15 @@ pub fn markdown(d: &Diagnosis) -> String {
     if let Some(m) = &d.separating_measurement {
         let _ = writeln!(s, "To separate them: {m}.\n");
     }
+    if let Some(p) = &d.partial {
+        let _ = writeln!(
+            s,
+            "Best partial candidate (implausible, not named): `{p}`\n"
+        );
+    }
+    for w in &d.warnings {
+        let _ = writeln!(s, "**Warning:** {w}\n");
+    }
     let _ = writeln!(
         s,
         "Gap ({}): **{:.2} % before, {:.2} % after**. χ² {:.1} before, {:.1} after, over {} measured modes; noise level (99 % quantile of χ²({})) {:.1}.\n",
@@ -253,7 +269,7 @@ pub fn markdown(d: &Diagnosis) -> String {
             c.effect,
             c.score,
             c.chi2,
-            c.removed_fraction * 100.0,
+            c.removed_fraction.clamp(-9.99, 1.0) * 100.0,
             p,
             if c.at_bound { " (at bound)" } else { "" },
             u,
