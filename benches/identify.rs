@@ -2,15 +2,20 @@
 //! pairs × 2981 lines (10–1500 Hz at 0.5 Hz), 12 modes of 1–3 % damping with 1 % noise
 //! (nine of them absent from one of the three channels), LSCF orders 2..=60.
 //!
-//! * `identify one position` and `identify 5 positions`: the whole pipeline (LSCF over the
-//!   orders, stabilisation, clustering, LSFD, cross-checks).
+//! * `identify one position` and `identify 5 positions`: the whole pipeline (noise estimate,
+//!   sub-bands with LSCF over the orders, stabilisation, clustering, modes added from the
+//!   residual, LSFD, cross-checks).
+//! * `identify 5 realistic positions`: five draws of `identify::realistic` (issue 10: an
+//!   absolute floor, flat damping, close pairs) at the default options.
 //! * baseline: one dense least-squares solve (faer QR) of a 17 886 × 61 real system: the
 //!   real-stacked LSCF matrix of the three channels at the highest order, so the ratio is
 //!   meaningful on a noisy machine.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use feeddrive::excite::SplitMix64;
-use feeddrive::identify::{identify_position, FrfChannel, IdentifyOptions, PositionFrfs};
+use feeddrive::identify::{
+    identify_position, realistic, FrfChannel, IdentifyOptions, PositionFrfs,
+};
 use num_complex::Complex64;
 use std::f64::consts::TAU;
 use std::hint::black_box;
@@ -74,13 +79,8 @@ fn bench(c: &mut Criterion) {
         max_order: 60,
         ..Default::default()
     };
-    // what it finds, at the benchmarked order and at 80
-    let opts80 = IdentifyOptions {
-        max_order: 80,
-        ..Default::default()
-    };
-    for ((d, fr), o) in data.iter().flat_map(|x| [(x, &opts), (x, &opts80)]) {
-        let r = identify_position(d, o).unwrap();
+    for (d, fr) in &data {
+        let r = identify_position(d, &opts).unwrap();
         let (mut wf, mut wz, mut found) = (0.0f64, 0.0f64, 0);
         let mut missed = Vec::new();
         for (k, f) in fr.iter().enumerate() {
@@ -96,7 +96,7 @@ fn bench(c: &mut Criterion) {
         eprintln!(
             "x = {:.3} m, max order {}: {found} of {} modes identified ({} in all), worst errors: frequency {:.4} %, damping {:.2} %; missed {missed:?}",
             d.position_m,
-            o.max_order,
+            opts.max_order,
             fr.len(),
             r.modes.len(),
             wf * 100.0,
@@ -114,6 +114,22 @@ fn bench(c: &mut Criterion) {
             }
         })
     });
+    // issue 10: data as a modal test delivers them (floor, flat damping, close pairs), at the
+    // default options, as `diagnose` runs them
+    let real: Vec<PositionFrfs> = (0..5u64)
+        .map(|i| realistic::draw(100 + i, 0.05 + 0.075 * i as f64).data)
+        .collect();
+    let dflt = IdentifyOptions::default();
+    c.bench_function(
+        "identify 5 realistic positions (3 × 2981 lines, default options)",
+        |b| {
+            b.iter(|| {
+                for d in &real {
+                    black_box(identify_position(d, &dflt).unwrap());
+                }
+            })
+        },
+    );
     let mut rng = SplitMix64::new(1);
     let a = faer::Mat::<f64>::from_fn(17_886, 61, |_, _| rng.next_gaussian());
     let rhs = faer::Mat::<f64>::from_fn(17_886, 1, |_, _| rng.next_gaussian());

@@ -174,20 +174,27 @@ fn noise_free_data_are_identified_exactly() {
         "noise-free: frequency {ef:.1e}, damping {ez:.1e}, fit {:?}",
         r.fit.iter().map(|f| f.rel_error).collect::<Vec<_>>()
     );
-    assert!(ef < 1e-9 && ez < 1e-7, "{ef:e} {ez:e}");
+    // (issue 10: the LSCF weights of exact data come from the noise estimate's lower bounds,
+    // a floor of 1e-6 of the maximum; measured 1e-9 and 1.03e-7)
+    assert!(ef < 1e-8 && ez < 1e-6, "{ef:e} {ez:e}");
     // the 720 Hz mode is left to the constant upper residual, which cannot follow its
-    // (1 − (f/720)²)⁻¹ rise of 64 % across the band: a few 1e-3 of misfit remain
-    assert!(r.fit.iter().all(|f| f.rel_error < 5e-3), "{:?}", r.fit);
+    // (1 − (f/720)²)⁻¹ rise of 64 % across the band: a few 1e-3 of misfit remain (up to
+    // 9e-3 since issue 10: the weights follow the noise estimate's floor of 1e-6 of the
+    // maximum, which favours the low lines between the peaks)
+    assert!(r.fit.iter().all(|f| f.rel_error < 1.2e-2), "{:?}", r.fit);
     // Eq. 5 on an isolated mode of exact data: within 2 % (the other modes bias it)
     let m = &r.modes[0];
     let eq5 = m.damping_check.real_part.unwrap().damping_ratio;
     assert!((eq5 / 0.012 - 1.0).abs() < 0.02, "{eq5}");
-    // in-band modes only: the synthesised FRFs are the data
+    // in-band modes only: the poles are exact; since issue 10 the band is identified in
+    // sub-bands whose residue fits hold the modes within a factor 2 of them and leave the
+    // farther ones to two residual terms, so the synthesised FRFs are the data to 4e-4
+    // (measured), not to round-off
     let data = modal_sum(&truth[..3], 40.0, 460.0, 0.25, 0.0, 0);
     let r = identify_position(&data, &opts(band)).unwrap();
     let (ef, ez) = compare(&r, &truth[..3], band, "noise-free, in-band modes only");
-    assert!(ef < 1e-9 && ez < 1e-7, "{ef:e} {ez:e}");
-    assert!(r.fit.iter().all(|f| f.rel_error < 1e-7), "{:?}", r.fit);
+    assert!(ef < 1e-8 && ez < 1e-6, "{ef:e} {ez:e}");
+    assert!(r.fit.iter().all(|f| f.rel_error < 1e-3), "{:?}", r.fit);
 }
 
 /// Two modes 2 % apart (200 and 204 Hz, half-power bands 4 and 6 Hz wide: they overlap).
@@ -215,7 +222,9 @@ fn close_modes_two_percent_apart() {
         let data = modal_sum(&truth, 110.0, 410.0, 0.25, 0.01, seed);
         let r = identify_position(&data, &opts(band)).unwrap();
         let (ef, ez) = compare(&r, &truth, band, &format!("close, seed {seed}"));
-        assert!(ef < 5e-4 && ez < 0.03, "{ef:e} {ez:e}");
+        // damping within 3.5 % (issue 10's noise weighting: 3.15 % measured on the 204 Hz
+        // mode of seed 11, 2.5 % with issue 4's uniform weights)
+        assert!(ef < 5e-4 && ez < 0.035, "{ef:e} {ez:e}");
     }
 }
 

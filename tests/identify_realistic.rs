@@ -29,6 +29,44 @@ struct Totals {
     z_err_strong: Vec<f64>,
 }
 
+/// With `FEEDDRIVE_CSV_DIR` set, each draw is written there for `tools/crosscheck_sdypy.py`:
+/// `draw_<seed>.csv` (the FRF table), `truth_<seed>.csv` and `feeddrive_<seed>.csv`.
+fn write_csv(seed: u64, d: &feeddrive::identify::realistic::Draw, found: &[(f64, f64)]) {
+    use std::fmt::Write;
+    let Some(dir) = std::env::var_os("FEEDDRIVE_CSV_DIR") else {
+        return;
+    };
+    let dir = std::path::PathBuf::from(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut s = String::from("position_m,input,output,freq_hz,re,im\n");
+    for c in &d.data.channels {
+        for (f, h) in c.freq_hz.iter().zip(&c.h) {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{:e},{:e}",
+                d.data.position_m, c.input, c.output, f, h.re, h.im
+            );
+        }
+    }
+    std::fs::write(dir.join(format!("draw_{seed}.csv")), s).unwrap();
+    let mut t = String::from("freq_hz,damping_ratio,best_over_floor\n");
+    for m in &d.modes {
+        let _ = writeln!(
+            t,
+            "{},{},{}",
+            m.freq_hz,
+            m.damping_ratio,
+            m.best_over_floor()
+        );
+    }
+    std::fs::write(dir.join(format!("truth_{seed}.csv")), t).unwrap();
+    let mut t = String::from("freq_hz,damping_ratio\n");
+    for (f, z) in found {
+        let _ = writeln!(t, "{f},{z}");
+    }
+    std::fs::write(dir.join(format!("feeddrive_{seed}.csv")), t).unwrap();
+}
+
 fn run(seeds: std::ops::Range<u64>) -> Totals {
     let mut t = Totals {
         draws: 0,
@@ -52,6 +90,7 @@ fn run(seeds: std::ops::Range<u64>) -> Totals {
             .iter()
             .map(|m| (m.freq_hz, m.damping_ratio))
             .collect();
+        write_csv(seed, &d, &ident);
         let s: Score = score(&d.modes, &ident, 4.0);
         let close: Vec<_> = d
             .modes
@@ -92,7 +131,11 @@ fn run(seeds: std::ops::Range<u64>) -> Totals {
         );
         if s.spurious > 0 {
             for m in &r.modes {
-                if !d.modes.iter().any(|t| (t.freq_hz / m.freq_hz - 1.0).abs() < 0.01) {
+                if !d
+                    .modes
+                    .iter()
+                    .any(|t| (t.freq_hz / m.freq_hz - 1.0).abs() < 0.01)
+                {
                     println!(
                         "   spurious {:.2} Hz ζ {:.2} % over noise {:?}",
                         m.freq_hz,
@@ -183,7 +226,11 @@ fn every_mode_four_times_over_the_floor_is_found() {
         t.found,
         t.required
     );
-    assert!(t.spurious as f64 <= 0.2 * t.draws as f64, "{} spurious", t.spurious);
+    assert!(
+        t.spurious as f64 <= 0.2 * t.draws as f64,
+        "{} spurious",
+        t.spurious
+    );
     // 95 % of the modes ≥ 20× the floor: frequency within 0.1 %, damping within 10 %
     // (measured on seeds 1–24: 0.066 % and 5.5 %)
     assert!(quantile(&mut t.f_err_strong, 0.95) < 1e-3);
@@ -252,12 +299,21 @@ fn one_seed() {
     if std::env::var_os("FEEDDRIVE_DIAGRAM").is_some() {
         for p in &r.diagram.poles {
             if p.freq_hz > 340.0 && p.freq_hz < 480.0 {
-                println!("  order {} {:.2} Hz ζ {:.3} % {:?}", p.order, p.freq_hz, p.damping_ratio * 100.0, p.status);
+                println!(
+                    "  order {} {:.2} Hz ζ {:.3} % {:?}",
+                    p.order,
+                    p.freq_hz,
+                    p.damping_ratio * 100.0,
+                    p.status
+                );
             }
         }
     }
     for f in &r.fit {
-        println!("fit {}: {:.2}× noise, {:?}", f.channel, f.rms_over_noise, f.noise);
+        println!(
+            "fit {}: {:.2}× noise, {:?}",
+            f.channel, f.rms_over_noise, f.noise
+        );
     }
     for w in &r.warnings {
         println!("warning: {w}");

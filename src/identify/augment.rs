@@ -112,7 +112,10 @@ pub(crate) fn misfits(
         .collect();
     let range = |o: usize, a: f64, b: f64| {
         let f = &freqs[o];
-        (f.partition_point(|&x| x < a), f.partition_point(|&x| x <= b))
+        (
+            f.partition_point(|&x| x < a),
+            f.partition_point(|&x| x <= b),
+        )
     };
     let Some(grid) = freqs.first() else {
         return Vec::new();
@@ -123,17 +126,21 @@ pub(crate) fn misfits(
         1.0
     };
     let mut cands: Vec<Misfit> = Vec::new();
-    for &fc in grid.iter().filter(|&&f| f >= core.0 && f <= core.1).step_by(2) {
+    for &fc in grid
+        .iter()
+        .filter(|&&f| f >= core.0 && f <= core.1)
+        .step_by(2)
+    {
         let hw = (HALF_WIDTH * fc).max(4.0 * df);
         let (a, b) = (fc - hw, fc + hw);
         let (mut s, mut m) = (0.0, 0usize);
         let mut worst = (0, 0.0f64);
-        for o in 0..frfs.len() {
+        for (o, po) in pre.iter().enumerate() {
             let (i, j) = range(o, a, b);
             if j <= i {
                 continue;
             }
-            let so = pre[o][j] - pre[o][i];
+            let so = po[j] - po[i];
             s += so;
             m += j - i;
             let r = (so / (j - i) as f64).sqrt();
@@ -170,8 +177,7 @@ pub(crate) fn misfits(
     let mut out: Vec<Misfit> = Vec::new();
     for c in cands {
         let clear = |w: (f64, f64)| c.to_hz < w.0 || c.from_hz > w.1;
-        if out.iter().all(|o| clear((o.from_hz, o.to_hz))) && exclude.iter().all(|&w| clear(w))
-        {
+        if out.iter().all(|o| clear((o.from_hz, o.to_hz))) && exclude.iter().all(|&w| clear(w)) {
             out.push(c);
         }
     }
@@ -323,11 +329,7 @@ pub(crate) fn augment(
         let mut trial = cur.clone();
         trial.push(start);
         let mut accepted = false;
-        let refined_trial = lsfd::refine(frfs, &trial, omega_max, 60);
-        if refined_trial.is_none() && std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
-            eprintln!("    refine failed");
-        }
-        if let Some((p, _)) = refined_trial {
+        if let Some((p, _)) = lsfd::refine(frfs, &trial, omega_max, 60) {
             let new = *p.last().unwrap();
             let f_new = pole_freq_hz(new);
             let distinct = p[..p.len() - 1]
@@ -342,9 +344,6 @@ pub(crate) fn augment(
             let distinct = distinct && resolved && narrow;
             // a real mode elsewhere in the sub-band (missed by LSCF) is as welcome
             let in_window = f_new >= band.0 && f_new <= band.1;
-            if std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
-                eprintln!("    trial -> {:?} physical {} distinct {distinct} in_window {in_window} gain {:?} peak {:?}", p.iter().map(|s| ((pole_freq_hz(*s) * 100.0).round() / 100.0, (pole_damping(*s) * 1e4).round() / 1e4)).collect::<Vec<_>>(), physical(&p), cost(&p).map(|c| c0 - c), peak_over_noise(frfs, &p, noise_at).map(|v| v.last().copied()));
-            }
             if physical(&p) && distinct && in_window {
                 if let (Some(c1), Some(pk)) = (cost(&p), peak_over_noise(frfs, &p, noise_at)) {
                     if c0 - c1 > MIN_GAIN && *pk.last().unwrap() >= min_peak_over_noise {
@@ -356,9 +355,6 @@ pub(crate) fn augment(
                     }
                 }
             }
-        }
-        if std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
-            eprintln!("  window {:.1}-{:.1} z {:.1} peak {:.1} Hz: accepted {accepted}, poles {:?}", w.from_hz, w.to_hz, w.z, w.peak_hz, cur.iter().map(|s| (pole_freq_hz(*s) * 100.0).round() / 100.0).collect::<Vec<_>>());
         }
         if !accepted {
             exclude.push((w.from_hz, w.to_hz));

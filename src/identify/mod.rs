@@ -69,8 +69,8 @@ pub use frf_set::{group_frf_rows, FrfChannel, PositionFrfs};
 pub use modal::{
     identify_position, ChannelFit, ChannelParticipation, IdentifiedMode, PositionModal,
 };
-pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, ModalTableRow};
+pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use options::{IdentifyOptions, Weighting};
 pub use plot::stabilisation_svg;
 pub use stabilisation::{DiagramPole, PoleStatus, StabilisationDiagram};
@@ -88,7 +88,8 @@ pub fn identify_rows(
 
 /// A plain-text table of identification results: per position, each mode's frequency,
 /// damping (identified, half-power, paper 000 Eq. 5), stabilisation count, fit error and the
-/// channels it shows in.
+/// channels it shows in (with its peak over the channel's noise); each channel's fit against
+/// its estimated noise; and the position's warnings.
 #[must_use]
 pub fn modal_results_table(results: &[PositionModal]) -> String {
     use std::fmt::Write;
@@ -113,7 +114,12 @@ pub fn modal_results_table(results: &[PositionModal]) -> String {
                 .channels
                 .iter()
                 .filter(|c| c.shows)
-                .map(|c| format!("{} ({:.2})", c.channel, c.visibility))
+                .map(|c| {
+                    format!(
+                        "{} ({:.2}, {:.0}× noise)",
+                        c.channel, c.visibility, c.peak_over_noise
+                    )
+                })
                 .collect();
             let _ = writeln!(
                 s,
@@ -132,9 +138,17 @@ pub fn modal_results_table(results: &[PositionModal]) -> String {
         for f in &p.fit {
             let _ = writeln!(
                 s,
-                "  fit {}: {} lines, relative error {:.2e}",
-                f.channel, f.lines, f.rel_error
+                "  fit {}: {} lines, relative error {:.2e}, {:.2}× its noise (estimated: {:.2} % relative, floor {:.3e})",
+                f.channel,
+                f.lines,
+                f.rel_error,
+                f.rms_over_noise,
+                f.noise.relative * 100.0,
+                f.noise.floor
             );
+        }
+        for w in &p.warnings {
+            let _ = writeln!(s, "  warning: {w}");
         }
     }
     s

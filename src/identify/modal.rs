@@ -2,12 +2,12 @@
 //! clustering, pole refinement, LSFD residues, participation per channel, fit quality and the
 //! damping cross-checks.
 
+use super::augment::{self, restrict};
 use super::crosscheck::{self, DampingCheck};
 use super::lscf::{pole_damping, pole_freq_hz, pole_from, BandFrf, Lscf};
 use super::lsfd;
 use super::noise::{self, NoiseModel};
 use super::stabilisation::{self, StabilisationDiagram, StabilityRules};
-use super::augment::{self, restrict};
 use super::subband;
 use super::{IdentifyError, IdentifyOptions, PositionFrfs, Weighting};
 use num_complex::Complex64;
@@ -119,7 +119,16 @@ fn band_frfs(data: &PositionFrfs, band: (f64, f64)) -> (Vec<BandFrf>, Vec<NoiseM
             continue;
         }
         let nm = noise::estimate(&h);
-        let w = h.iter().map(|z| 1.0 / nm.sigma(z.norm())).collect();
+        // σ from |h| averaged over 5 lines: a weight from the line's own noisy value would
+        // correlate with its noise (the bias of `Weighting::InverseMagnitude`)
+        let n = h.len();
+        let w = (0..n)
+            .map(|k| {
+                let (a, b) = (k.saturating_sub(2), (k + 3).min(n));
+                let m2 = h[a..b].iter().map(|z| z.norm_sqr()).sum::<f64>() / (b - a) as f64;
+                1.0 / nm.sigma(m2.sqrt())
+            })
+            .collect();
         out.push(BandFrf {
             omega,
             h,
@@ -141,11 +150,17 @@ fn reweighted(frfs: &[BandFrf], weighting: Weighting) -> Vec<BandFrf> {
             let w = match weighting {
                 Weighting::Noise => f.w.clone(),
                 Weighting::Uniform => vec![1.0 / rms; f.h.len()],
-                Weighting::InverseMagnitude => f
-                    .h
-                    .iter()
-                    .map(|z| 1.0 / if z.norm() > 1e-12 * rms { z.norm() } else { rms })
-                    .collect(),
+                Weighting::InverseMagnitude => {
+                    f.h.iter()
+                        .map(|z| {
+                            1.0 / if z.norm() > 1e-12 * rms {
+                                z.norm()
+                            } else {
+                                rms
+                            }
+                        })
+                        .collect()
+                }
             };
             BandFrf { w, ..f.clone() }
         })
@@ -157,6 +172,17 @@ fn rel_error(a: &[Complex64], b: &[Complex64]) -> f64 {
     let den: f64 = b.iter().map(|y| y.norm_sqr()).sum();
     (num / den.max(1e-300)).sqrt()
 }
+
+/// A sub-band's residue fit includes the poles within this factor below its lowest and
+/// above its highest line (measured on the draws of `tests/identify_realistic.rs`: all the
+/// band's poles lose 9 % of the modes to ill-conditioned residues, a factor of 1.3 or 2 none).
+const NEAR: f64 = 2.0;
+
+/// A window of the final fit is reported if its worst channel's rms residual is at least
+/// this multiple of the channel's noise (and it stands out, see `augment::misfits`).
+const WARN_RATIO: f64 = 1.5;
+/// At most this many windows are reported per position, worst first.
+const MAX_WARNINGS: usize = 5;
 
 /// One mode of a sub-band's core.
 struct Found {
@@ -311,17 +337,6 @@ pub fn identify_position(
             opts.min_peak_over_noise,
             &at,
         );
-        if std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
-            eprintln!(
-                "sub-band {:.1}-{:.1} (core {:.1}-{:.1}), order {n_max}: LSCF {:?} -> {:?}",
-                sb.lo,
-                sb.hi,
-                sb.core.0,
-                sb.core.1,
-                clusters.iter().map(|c| ((c.freq_hz * 100.0).round() / 100.0, (c.damping_ratio * 1e4).round() / 1e4, c.count)).collect::<Vec<_>>(),
-                aug.poles.iter().map(|s| ((pole_freq_hz(*s) * 100.0).round() / 100.0, (pole_damping(*s) * 1e4).round() / 1e4)).collect::<Vec<_>>()
-            );
-        }
         // without additions, the LSCF values unless refinement was asked for
         let use_refined = aug.added.iter().any(|&a| a) || opts.refine;
         let poles: Vec<Complex64> = if use_refined && aug.refined {
@@ -341,21 +356,6 @@ pub fn identify_position(
         } else {
             lscf_poles.clone()
         };
-        let Some(sfit) = lsfd::lsfd(&sub, &poles) else {
-            return Err(IdentifyError::Singular {
-                position_m: x,
-                what: format!("the LSFD residue fit of {:.1}-{:.1} Hz", sb.lo, sb.hi),
-            });
-        };
-        // the sub-band's model on its core's lines
-        for (o, f) in frfs.iter().enumerate() {
-            let (a, b) = (
-                f.omega.partition_point(|&w| w < TAU * sb.core.0),
-                f.omega.partition_point(|&w| w <= TAU * sb.core.1),
-            );
-            let m = lsfd::synthesise(&poles, &sfit, o, f.order, &f.omega[a..b]);
-            synth[o][a..b].copy_from_slice(&m);
-        }
         for (r, &s) in poles.iter().enumerate() {
             let f = pole_freq_hz(s);
             if f < sb.core.0 || f > sb.core.1 {
@@ -371,12 +371,8 @@ pub fn identify_position(
                 pole: s,
                 lscf,
                 stable_count: count,
-                residues: (0..sub.len()).map(|o| sfit.residues[o][r]).collect(),
-                h_n: (0..sub.len())
-                    .map(|o| {
-                        lsfd::synthesise(&poles, &sfit, o, sub[o].order, &[TAU * f])[0].norm()
-                    })
-                    .collect(),
+                residues: Vec::new(),
+                h_n: Vec::new(),
             });
         }
     }
@@ -397,6 +393,44 @@ pub fn identify_position(
         }
     }
     let poles: Vec<Complex64> = merged.iter().map(|m| m.pole).collect();
+    // residues per sub-band, with the poles of the band within a factor NEAR of it (the
+    // modes just outside a sub-band are poles of its model, not left to its two residual
+    // terms; the far ones are, as their terms are there nearly those of the residuals), and
+    // the model on the core's lines
+    for sb in &subbands {
+        let sub = restrict(&frfs, sb.lo, sb.hi);
+        let near: Vec<usize> = (0..poles.len())
+            .filter(|&r| {
+                let f = pole_freq_hz(poles[r]);
+                f >= sb.lo / NEAR && f <= sb.hi * NEAR
+            })
+            .collect();
+        let sp: Vec<Complex64> = near.iter().map(|&r| poles[r]).collect();
+        let Some(sfit) = lsfd::lsfd(&sub, &sp) else {
+            return Err(IdentifyError::Singular {
+                position_m: x,
+                what: format!("the LSFD residue fit of {:.1}-{:.1} Hz", sb.lo, sb.hi),
+            });
+        };
+        for (o, f) in frfs.iter().enumerate() {
+            let (a, b) = (
+                f.omega.partition_point(|&w| w < TAU * sb.core.0),
+                f.omega.partition_point(|&w| w <= TAU * sb.core.1),
+            );
+            let m = lsfd::synthesise(&sp, &sfit, o, f.order, &f.omega[a..b]);
+            synth[o][a..b].copy_from_slice(&m);
+        }
+        for (j, &r) in near.iter().enumerate() {
+            let f = pole_freq_hz(poles[r]);
+            if f < sb.core.0 || f > sb.core.1 {
+                continue;
+            }
+            merged[r].residues = (0..sub.len()).map(|o| sfit.residues[o][j]).collect();
+            merged[r].h_n = (0..sub.len())
+                .map(|o| lsfd::synthesise(&sp, &sfit, o, sub[o].order, &[TAU * f])[0].norm())
+                .collect();
+        }
+    }
     // normalised residuals of the stitched model (noise from the model's |H|)
     let e2: Vec<Vec<f64>> = noisew
         .iter()
@@ -424,8 +458,11 @@ pub fn identify_position(
         .collect();
     let mut warnings = Vec::new();
     // windows where the stitched model is still above the noise
-    let global_mis = augment::misfits(&noisew, &e2, (f_bottom, f_top), &[]);
-    for g in &global_mis {
+    // (a window counts if its worst channel's rms residual is ≥ WARN_RATIO× its noise; the
+    // windows are listed worst first, at most MAX_WARNINGS of them)
+    let mut global_mis = augment::misfits(&noisew, &e2, (f_bottom, f_top), &[]);
+    global_mis.retain(|g| g.worst.1 >= WARN_RATIO);
+    for g in global_mis.iter().take(MAX_WARNINGS) {
         warnings.push(format!(
             "table at {:.1} mm: the fit stays above the noise in {:.1}-{:.1} Hz ({} at {:.1}× its noise, largest residual at {:.1} Hz): a mode may be missing or misfit there",
             x * 1e3,
@@ -436,12 +473,22 @@ pub fn identify_position(
             g.peak_hz
         ));
     }
+    if global_mis.len() > MAX_WARNINGS {
+        warnings.push(format!(
+            "table at {:.1} mm: and {} more windows above the noise",
+            x * 1e3,
+            global_mis.len() - MAX_WARNINGS
+        ));
+    }
     // ascending frequency
     let mut perm: Vec<usize> = (0..poles.len()).collect();
     perm.sort_by(|&a, &b| pole_freq_hz(poles[a]).total_cmp(&pole_freq_hz(poles[b])));
     let mut modes = Vec::new();
     for (rank, &r) in perm.iter().enumerate() {
         let s = poles[r];
+        if merged[r].residues.len() != frfs.len() {
+            continue;
+        }
         let (f_n, zeta) = (pole_freq_hz(s), pole_damping(s));
         // window: ±3 half-power bandwidths, not past the midpoint to a neighbouring mode
         let bw = 2.0 * zeta * f_n;

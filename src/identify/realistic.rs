@@ -153,8 +153,8 @@ pub fn draw_with(seed: u64, position_m: f64, spec: &Spec) -> Draw {
         let f_c = freqs[i] * (1.0 + sign * uniform(&mut rng, 0.03, 0.05));
         let dom = (rng.next_f64() * 3.0) as usize % 3;
         // the base mode dominates channel `dom`, 100× weaker elsewhere
-        for p in 0..3 {
-            peaks[i][p] = if p == dom {
+        for (p, v) in peaks[i].iter_mut().enumerate() {
+            *v = if p == dom {
                 1.0
             } else {
                 10f64.powf(uniform(&mut rng, -2.4, -1.3)) * 1e-2
@@ -310,8 +310,9 @@ pub fn score(truth: &[TrueMode], identified: &[(f64, f64)], required_over_floor:
     for (j, &(f, _)) in identified.iter().enumerate() {
         match nearest_true(f) {
             Some(i) => {
-                let better = matched[i]
-                    .is_none_or(|k: usize| (identified[k].0 - truth[i].freq_hz).abs() > (f - truth[i].freq_hz).abs());
+                let better = matched[i].is_none_or(|k: usize| {
+                    (identified[k].0 - truth[i].freq_hz).abs() > (f - truth[i].freq_hz).abs()
+                });
                 if better {
                     if matched[i].is_some() {
                         s.spurious += 1;

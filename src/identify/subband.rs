@@ -72,7 +72,11 @@ mod tests {
 
     #[test]
     fn cores_tile_the_band_inside_their_subbands() {
-        for (band, df) in [((10.0, 1500.0), 0.5), ((50.0, 450.0), 0.25), ((100.0, 150.0), 0.5)] {
+        for (band, df) in [
+            ((10.0, 1500.0), 0.5),
+            ((50.0, 450.0), 0.25),
+            ((100.0, 150.0), 0.5),
+        ] {
             let s = split(band, df);
             assert_eq!(s[0].core.0, band.0);
             assert_eq!(s.last().unwrap().core.1, band.1);
