@@ -6,10 +6,12 @@
 //!
 //! Criterion (issue 10): every mode whose peak stands ≥ 4× above the floor in some channel
 //! is found (within 1 % in frequency) in ≥ 95 % of the cases; spurious modes (matching no
-//! true mode) at most 0.2 per draw. Measured numbers are printed
-//! (`cargo test --release --test identify_realistic -- --nocapture`); the documented 50-seed
-//! run is `FEEDDRIVE_SEEDS=50 cargo test --release --test identify_realistic -- --ignored
-//! --nocapture` (`docs/identify_vs_sdypy.md`).
+//! true mode) at most 0.2 per draw; frequency and damping errors bounded separately for the
+//! modes ≥ 20× the floor and the weak ones. Measured numbers are printed
+//! (`cargo test --test identify_realistic -- --nocapture`); the documented 50-seed run is
+//! `FEEDDRIVE_SEEDS=50 cargo test --test identify_realistic -- --ignored documented_run
+//! --nocapture` (`docs/identify_vs_sdypy.md`; measured there: 96.3 % of 590 modes found,
+//! 0.08 spurious per draw). Seeds 1–24 here: 97.7 % of 264, none spurious.
 
 use feeddrive::identify::realistic::{draw, score, Score};
 use feeddrive::identify::{estimate_noise, identify_position, IdentifyOptions};

@@ -2,7 +2,7 @@
 """Cross-check feeddrive's identification against sdypy-EMA's LSCF on the same data (dev only).
 
 Reads the files that the documented run of `tests/identify_realistic.rs` writes
-(`FEEDDRIVE_CSV_DIR=dir FEEDDRIVE_SEEDS=50 cargo test --release --test identify_realistic --
+(`FEEDDRIVE_CSV_DIR=dir FEEDDRIVE_SEEDS=50 cargo test --test identify_realistic --
 --ignored documented_run`): per seed `draw_<seed>.csv` (a feeddrive FRF table,
 `position_m,input,output,freq_hz,re,im`), `truth_<seed>.csv` and `feeddrive_<seed>.csv`.
 For each draw it runs sdypy-EMA (`Model(...).get_poles('lscf')`, its stabilisation chart, poles

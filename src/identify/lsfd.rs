@@ -274,8 +274,13 @@ pub(crate) fn refine(
                 lambda *= 10.0;
                 continue;
             }
-            match cost_and_jacobian(frfs, &trial, &scale) {
-                Some((c, j, r)) if c < cost => {
+            // the cost alone first (a rejected step needs no Jacobian)
+            match lsfd(frfs, &trial).map(|f| f.cost) {
+                Some(c) if c < cost => {
+                    let Some((c, j, r)) = cost_and_jacobian(frfs, &trial, &scale) else {
+                        lambda *= 10.0;
+                        continue;
+                    };
                     let rel = (cost - c) / cost.max(1e-300);
                     cur = trial;
                     cost = c;

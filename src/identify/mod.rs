@@ -5,16 +5,28 @@
 //!
 //! Per position, all channels together (they share the poles):
 //!
-//! 1. **LSCF** (`lscf.rs`): the multi-FRF, common-denominator, z-domain, real-coefficient
-//!    least-squares complex-frequency-domain estimator (PolyMAX's first stage) with reduced
-//!    normal equations, at orders `2..=max_order`; poles from the companion matrix.
-//! 2. **Stabilisation** (`stabilisation.rs`): poles stable in frequency and damping between
+//! 0. **Noise** (`noise.rs`): each channel's relative noise and absolute floor, estimated from
+//!    the data (fourth differences of adjacent lines, Gamma maximum likelihood); every line is
+//!    weighted by `1/σ` ([`Weighting::Noise`]), every fit error held against that noise.
+//! 1. **Sub-bands** (`subband.rs`): a wide band is split into overlapping sub-bands (ratio
+//!    ≤ 2), each identified on its own; each keeps the modes of its core.
+//! 2. **LSCF** (`lscf.rs`) per sub-band: the multi-FRF, common-denominator, z-domain,
+//!    real-coefficient least-squares complex-frequency-domain estimator (PolyMAX's first stage)
+//!    with reduced normal equations, at orders `2..=max_order`; poles from the companion matrix.
+//! 3. **Stabilisation** (`stabilisation.rs`): poles stable in frequency and damping between
 //!    consecutive orders, physical (`0 < ζ < ζ_max`, in the band), clustered into modes.
-//! 3. **LSFD** (`lsfd.rs`): residues and lower/upper residual terms per channel by least
-//!    squares for the clustered poles (optionally after refining the poles by
-//!    variable-projection least squares, see [`IdentifyOptions::refine`]).
-//! 4. **Cross-check** (`crosscheck.rs`): damping by the half-power bandwidth and by the
+//! 4. **Residual modes** (`augment.rs`): where the fit stays above the noise, poles are added
+//!    and the sub-band's poles refined by variable projection, until it is at the noise or
+//!    nothing more can be added; what is left becomes a [`PositionModal::warnings`] entry.
+//! 5. **LSFD** (`lsfd.rs`): residues and lower/upper residual terms per channel and sub-band
+//!    by least squares for the poles (optionally after refining the LSCF poles, see
+//!    [`IdentifyOptions::refine`]).
+//! 6. **Cross-check** (`crosscheck.rs`): damping by the half-power bandwidth and by the
 //!    real-part extrema of paper 000 Eqs. 4–5, flagged where they disagree.
+//!
+//! Measured on random realistic draws (`realistic`, issue 10: floor, flat damping, close pairs
+//! with 100× visibility differences), 50 seeds: 96.3 % of the modes ≥ 4× the floor found,
+//! 0.08 spurious per draw (`docs/identify_vs_sdypy.md`, next to sdypy-EMA).
 //!
 //! [`group_frf_rows`] turns the rows of the FRF CSV (`report::read_frf_csv`) into
 //! [`PositionFrfs`]; [`identify_position`] identifies one of them; [`stabilisation_svg`]
