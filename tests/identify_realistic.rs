@@ -6,10 +6,12 @@
 //!
 //! Criterion (issue 10): every mode whose peak stands ≥ 4× above the floor in some channel
 //! is found (within 1 % in frequency) in ≥ 95 % of the cases; spurious modes (matching no
-//! true mode) at most 0.2 per draw. Measured numbers are printed
-//! (`cargo test --release --test identify_realistic -- --nocapture`); the documented 50-seed
-//! run is `FEEDDRIVE_SEEDS=50 cargo test --release --test identify_realistic -- --ignored
-//! --nocapture` (`docs/identify_vs_sdypy.md`).
+//! true mode) at most 0.2 per draw; frequency and damping errors bounded separately for the
+//! modes ≥ 20× the floor and the weak ones. Measured numbers are printed
+//! (`cargo test --test identify_realistic -- --nocapture`); the documented 50-seed run is
+//! `FEEDDRIVE_SEEDS=50 cargo test --test identify_realistic -- --ignored documented_run
+//! --nocapture` (`docs/identify_vs_sdypy.md`; measured there: 96.3 % of 590 modes found,
+//! 0.08 spurious per draw). Seeds 1–24 here: 97.7 % of 264, none spurious.
 
 use feeddrive::identify::realistic::{draw, score, Score};
 use feeddrive::identify::{estimate_noise, identify_position, IdentifyOptions};
@@ -27,6 +29,44 @@ struct Totals {
     z_err: Vec<f64>,
     f_err_strong: Vec<f64>,
     z_err_strong: Vec<f64>,
+}
+
+/// With `FEEDDRIVE_CSV_DIR` set, each draw is written there for `tools/crosscheck_sdypy.py`:
+/// `draw_<seed>.csv` (the FRF table), `truth_<seed>.csv` and `feeddrive_<seed>.csv`.
+fn write_csv(seed: u64, d: &feeddrive::identify::realistic::Draw, found: &[(f64, f64)]) {
+    use std::fmt::Write;
+    let Some(dir) = std::env::var_os("FEEDDRIVE_CSV_DIR") else {
+        return;
+    };
+    let dir = std::path::PathBuf::from(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut s = String::from("position_m,input,output,freq_hz,re,im\n");
+    for c in &d.data.channels {
+        for (f, h) in c.freq_hz.iter().zip(&c.h) {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{:e},{:e}",
+                d.data.position_m, c.input, c.output, f, h.re, h.im
+            );
+        }
+    }
+    std::fs::write(dir.join(format!("draw_{seed}.csv")), s).unwrap();
+    let mut t = String::from("freq_hz,damping_ratio,best_over_floor\n");
+    for m in &d.modes {
+        let _ = writeln!(
+            t,
+            "{},{},{}",
+            m.freq_hz,
+            m.damping_ratio,
+            m.best_over_floor()
+        );
+    }
+    std::fs::write(dir.join(format!("truth_{seed}.csv")), t).unwrap();
+    let mut t = String::from("freq_hz,damping_ratio\n");
+    for (f, z) in found {
+        let _ = writeln!(t, "{f},{z}");
+    }
+    std::fs::write(dir.join(format!("feeddrive_{seed}.csv")), t).unwrap();
 }
 
 fn run(seeds: std::ops::Range<u64>) -> Totals {
@@ -52,6 +92,7 @@ fn run(seeds: std::ops::Range<u64>) -> Totals {
             .iter()
             .map(|m| (m.freq_hz, m.damping_ratio))
             .collect();
+        write_csv(seed, &d, &ident);
         let s: Score = score(&d.modes, &ident, 4.0);
         let close: Vec<_> = d
             .modes

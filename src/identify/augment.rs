@@ -135,12 +135,12 @@ pub(crate) fn misfits(
         let (a, b) = (fc - hw, fc + hw);
         let (mut s, mut m) = (0.0, 0usize);
         let mut worst = (0, 0.0f64);
-        for (o, pre_o) in pre.iter().enumerate().take(frfs.len()) {
+        for (o, po) in pre.iter().enumerate() {
             let (i, j) = range(o, a, b);
             if j <= i {
                 continue;
             }
-            let so = pre_o[j] - pre_o[i];
+            let so = po[j] - po[i];
             s += so;
             m += j - i;
             let r = (so / (j - i) as f64).sqrt();
@@ -329,11 +329,7 @@ pub(crate) fn augment(
         let mut trial = cur.clone();
         trial.push(start);
         let mut accepted = false;
-        let refined_trial = lsfd::refine(frfs, &trial, omega_max, 60);
-        if refined_trial.is_none() && std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
-            eprintln!("    refine failed");
-        }
-        if let Some((p, _)) = refined_trial {
+        if let Some((p, _)) = lsfd::refine(frfs, &trial, omega_max, 60) {
             let new = *p.last().unwrap();
             let f_new = pole_freq_hz(new);
             let distinct = p[..p.len() - 1]
@@ -348,9 +344,6 @@ pub(crate) fn augment(
             let distinct = distinct && resolved && narrow;
             // a real mode elsewhere in the sub-band (missed by LSCF) is as welcome
             let in_window = f_new >= band.0 && f_new <= band.1;
-            if std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
-                eprintln!("    trial -> {:?} physical {} distinct {distinct} in_window {in_window} gain {:?} peak {:?}", p.iter().map(|s| ((pole_freq_hz(*s) * 100.0).round() / 100.0, (pole_damping(*s) * 1e4).round() / 1e4)).collect::<Vec<_>>(), physical(&p), cost(&p).map(|c| c0 - c), peak_over_noise(frfs, &p, noise_at).map(|v| v.last().copied()));
-            }
             if physical(&p) && distinct && in_window {
                 if let (Some(c1), Some(pk)) = (cost(&p), peak_over_noise(frfs, &p, noise_at)) {
                     if c0 - c1 > MIN_GAIN && *pk.last().unwrap() >= min_peak_over_noise {
@@ -362,18 +355,6 @@ pub(crate) fn augment(
                     }
                 }
             }
-        }
-        if std::env::var_os("FEEDDRIVE_DEBUG_IDENTIFY").is_some() {
-            eprintln!(
-                "  window {:.1}-{:.1} z {:.1} peak {:.1} Hz: accepted {accepted}, poles {:?}",
-                w.from_hz,
-                w.to_hz,
-                w.z,
-                w.peak_hz,
-                cur.iter()
-                    .map(|s| (pole_freq_hz(*s) * 100.0).round() / 100.0)
-                    .collect::<Vec<_>>()
-            );
         }
         if !accepted {
             exclude.push((w.from_hz, w.to_hz));
