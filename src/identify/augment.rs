@@ -36,7 +36,7 @@ pub(crate) const ADDED_DAMPING_MIN: f64 = 0.04;
 /// … and this where the diagram gave no mode.
 pub(crate) const ADDED_DAMPING_ALONE: f64 = 0.08;
 /// Most proposals per sub-band.
-const MAX_TRIES: usize = 10;
+const MAX_TRIES: usize = 5;
 
 /// A window where the fit is not at the noise.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -329,7 +329,7 @@ pub(crate) fn augment(
         let mut trial = cur.clone();
         trial.push(start);
         let mut accepted = false;
-        if let Some((p, _)) = lsfd::refine(frfs, &trial, omega_max, 60) {
+        if let Some((p, _)) = lsfd::refine(frfs, &trial, omega_max, 30) {
             let new = *p.last().unwrap();
             let f_new = pole_freq_hz(new);
             let distinct = p[..p.len() - 1]
