@@ -10,8 +10,8 @@
 //! modes ≥ 20× the floor and the weak ones. Measured numbers are printed
 //! (`cargo test --test identify_realistic -- --nocapture`); the documented 50-seed run is
 //! `FEEDDRIVE_SEEDS=50 cargo test --test identify_realistic -- --ignored documented_run
-//! --nocapture` (`docs/identify_vs_sdypy.md`; measured there: 96.3 % of 590 modes found,
-//! 0.08 spurious per draw). Seeds 1–24 here: 97.7 % of 264, none spurious.
+//! --nocapture` (`docs/identify_vs_sdypy.md`; measured there: 96.4 % of 590 modes found,
+//! 0.06 spurious per draw). Seeds 1–24 here: 97.7 % of 264, none spurious.
 
 use feeddrive::identify::realistic::{draw, score, Score};
 use feeddrive::identify::{estimate_noise, identify_position, IdentifyOptions};

@@ -25,8 +25,8 @@
 //!    real-part extrema of paper 000 Eqs. 4–5, flagged where they disagree.
 //!
 //! Measured on random realistic draws (`realistic`, issue 10: floor, flat damping, close pairs
-//! with 100× visibility differences), 50 seeds: 96.3 % of the modes ≥ 4× the floor found,
-//! 0.08 spurious per draw (`docs/identify_vs_sdypy.md`, next to sdypy-EMA).
+//! with 100× visibility differences), 50 seeds: 96.4 % of the modes ≥ 4× the floor found,
+//! 0.06 spurious per draw (`docs/identify_vs_sdypy.md`, next to sdypy-EMA).
 //!
 //! [`group_frf_rows`] turns the rows of the FRF CSV (`report::read_frf_csv`) into
 //! [`PositionFrfs`]; [`identify_position`] identifies one of them; [`stabilisation_svg`]
