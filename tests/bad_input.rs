@@ -363,7 +363,7 @@ fn silent_acceptances_are_errors_or_warnings() {
         "axial_damping_ns_per_m=\"2260\"",
         "axial_damping_ns_per_m=\"1e300\"",
     ));
-    assert_says(&e, &["axial_damping_ns_per_m", "1e300", "1e15"]);
+    assert_says(&e, &["axial_damping_ns_per_m", "1e300", "1e16"]);
     let e = load_err(&edit(
         &text,
         "ball_damping_ns_per_m=\"2740\"",

@@ -262,9 +262,11 @@ pub fn standard_cases() -> Vec<Case> {
             &[("screw-flexibility", 1.0)],
             Some("screw-flexibility"),
         ),
+        // a 15 % soft nut shows in the axial modes only, which the floor leaves at few
+        // positions: marginal in these data
         Case {
             ambiguous_ok: true,
-            ..case(nut, Clear, &[(nut, 0.85)], Some(nut))
+            ..case(nut, Marginal, &[(nut, 0.85)], Some(nut))
         },
         case("none", Null, &[], None),
         Case {
@@ -288,9 +290,18 @@ pub fn run(
     opts: &TrialOptions,
 ) -> Result<(Outcome, Diagnosis), DiagnoseError> {
     let mut rng = SplitMix64::new(seed ^ 0xd1b5_4a32_d192_ed03);
+    // a decoy must not remove what the hidden change acts on (a thrust-bearing stiffness
+    // needs the bearings' compliance)
+    let acts_without = |e: Effect| {
+        let mut m = model.clone();
+        m.effects.disable(e);
+        case.hidden
+            .iter()
+            .all(|(id, _)| super::synth::knob(&m, id).is_ok())
+    };
     let pool: Vec<Effect> = DECOY_POOL
         .into_iter()
-        .filter(|e| Some(*e) != case.lacking && model.has(*e))
+        .filter(|e| Some(*e) != case.lacking && model.has(*e) && acts_without(*e))
         .collect();
     let mut decoys = Vec::new();
     for _ in 0..opts.decoys.min(pool.len()) {

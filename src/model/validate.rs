@@ -90,10 +90,11 @@ impl Range {
     }
 }
 
-/// Largest magnitude of any model number (SI units): 1e15. The stiffest value of a drive is a
-/// Young's modulus (~2e11 Pa); beyond 1e15 sums and squares in the linear algebra lose every
+/// Largest magnitude of any model number (SI units): 1e16. The stiffest value of a drive is a
+/// Young's modulus (~2e11 Pa); `tests/paper001_lumped_limit.rs` uses 1e4 times that (2.1e15)
+/// as its rigid-screw limit; far beyond, sums and squares in the linear algebra lose every
 /// digit.
-pub const MAX_MAGNITUDE: f64 = 1e15;
+pub const MAX_MAGNITUDE: f64 = 1e16;
 
 /// Longest damping time constant c/k of a spring–damper pair \[s\]: 1 s. With c/k = τ a
 /// mode at f Hz has a damping ratio of about π·f·τ, so beyond 1 s every mode above 1 Hz is
@@ -117,7 +118,7 @@ impl Checker {
                 field: field.to_string(),
                 value: crate::limits::num(v),
                 expected: format!(
-                    "{} of magnitude ≤ 1e15 (SI units: no drive parameter comes near; see \
+                    "{} of magnitude ≤ 1e16 (SI units: no drive parameter comes near; see \
                      docs/limits.md)",
                     r.expected()
                 ),
