@@ -195,13 +195,8 @@ fn confounded_candidates_with_frequencies_only_are_ambiguous() {
     // within the plausible ranges and the correlated scatter, other candidates that move the
     // torsional mode (a softer nut through preload, thrust torque) mimic it too: the coupling
     // must be among them
-    for id in ["parameter:coupling.torsional_stiffness"] {
-        assert!(
-            d.ambiguous_with.contains(&id.to_string()),
-            "{:?}",
-            d.ambiguous_with
-        );
-    }
+    let id = "parameter:coupling.torsional_stiffness".to_string();
+    assert!(d.ambiguous_with.contains(&id), "{:?}", d.ambiguous_with);
     assert!(d.separating_measurement.is_some());
 }
 
