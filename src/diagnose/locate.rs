@@ -29,6 +29,7 @@ pub(super) fn findings(prob: &Problem<'_>, e0: &Evaluation, e1: &Evaluation) -> 
                 measured_damping: m.damping_ratio,
                 model_damping: b.map(|x| x.damping_ratio),
                 dominant: b.map(|x| x.dominant.clone()),
+                parts: b.map(|x| x.parts.clone()).unwrap_or_default(),
             });
             k += 1;
         }
@@ -36,23 +37,53 @@ pub(super) fn findings(prob: &Problem<'_>, e0: &Evaluation, e1: &Evaluation) -> 
     out
 }
 
+/// The findings grouped into mode branches across positions (ascending position; each branch
+/// in position order): the baseline partners followed by their kinetic-energy shares with
+/// [`crate::linear::track_branches`]; a measured mode without partner is a branch of its own.
+pub(super) fn branches(f: &[Finding]) -> Vec<Vec<&Finding>> {
+    let mut xs: Vec<f64> = f.iter().map(|x| x.position_m).collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let at: Vec<Vec<&Finding>> = xs
+        .iter()
+        .map(|&x| {
+            f.iter()
+                .filter(|m| (m.position_m - x).abs() < 1e-9)
+                .collect()
+        })
+        .collect();
+    let modes: Vec<Vec<crate::linear::BranchMode<'_>>> = at
+        .iter()
+        .map(|v| {
+            v.iter()
+                .map(|m| crate::linear::BranchMode {
+                    freq_hz: m.measured_hz,
+                    parts: &m.parts,
+                })
+                .collect()
+        })
+        .collect();
+    crate::linear::track_branches(&modes, &crate::linear::BranchOptions::default())
+        .iter()
+        .map(|b| b.points().map(|(p, k)| at[p][k]).collect::<Vec<&Finding>>())
+        .filter(|v| !v.is_empty())
+        .collect()
+}
+
 /// Sentences on where the disagreement sits: the largest normalised errors, per mode across
 /// positions, and the trend with position.
 pub(super) fn locate(f: &[Finding]) -> Vec<String> {
     let mut out = Vec::new();
-    // one line per mode family: the baseline partner's dominant motion and its rank among
-    // the modes of that motion at the position (measured mode numbers differ by position)
-    let mut by_mode: BTreeMap<(String, usize), Vec<&Finding>> = BTreeMap::new();
-    let mut rank: BTreeMap<(i64, String), usize> = BTreeMap::new();
-    for x in f {
-        let kind = x.dominant.clone().unwrap_or_else(|| "unpaired".into());
-        let r = rank
-            .entry(((x.position_m * 1e9).round() as i64, kind.clone()))
-            .or_insert(0);
-        *r += 1;
-        by_mode.entry((kind, *r)).or_default().push(x);
-    }
-    for ((kind, r), v) in by_mode {
+    // one line per mode branch, followed across positions by the baseline partner's
+    // kinetic-energy shares (`linear::track_branches`), named by its first member's motion
+    let mut count: BTreeMap<String, usize> = BTreeMap::new();
+    for v in branches(f) {
+        let kind = v[0].dominant.clone().unwrap_or_else(|| "unpaired".into());
+        let r = {
+            let c = count.entry(kind.clone()).or_insert(0);
+            *c += 1;
+            *c
+        };
         let errs: Vec<String> = v
             .iter()
             .map(|x| match x.rel_error_before {

@@ -244,6 +244,10 @@ pub struct Finding {
     pub model_damping: Option<f64>,
     /// Dominant motion of the baseline partner.
     pub dominant: Option<String>,
+    /// Kinetic-energy shares of the baseline partner (empty: no partner), for following a
+    /// mode branch across positions.
+    #[serde(skip)]
+    pub parts: BTreeMap<String, f64>,
 }
 
 /// FRF-level disagreement of one channel pair at one position in one octave band:

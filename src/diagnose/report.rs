@@ -5,7 +5,6 @@
 use super::{Diagnosis, Verdict};
 use crate::report::{bode_svg, write_atomic, xy_svg, BodeSeries, ReportError, XySeries};
 use crate::urdf::{self, UrdfOptions};
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -112,12 +111,14 @@ pub fn write(d: &mut Diagnosis, dir: &Path, source: Option<&Path>) -> Result<(),
 /// Measured (markers), baseline (dashed) and updated (solid) frequency of every measured mode
 /// vs table position.
 fn plot(d: &Diagnosis, path: &Path) -> Result<(), ReportError> {
-    let mut by_mode: BTreeMap<usize, Vec<&super::Finding>> = BTreeMap::new();
-    for f in &d.findings {
-        by_mode.entry(f.mode).or_default().push(f);
-    }
+    // one line per mode branch (followed across positions by shape), not per mode number
     let mut series = Vec::new();
-    for (mode, v) in &by_mode {
+    for (k, v) in super::locate::branches(&d.findings).iter().enumerate() {
+        let mode = format!(
+            "{} {}",
+            k + 1,
+            v[0].dominant.as_deref().unwrap_or("unpaired")
+        );
         let pts = |g: &dyn Fn(&super::Finding) -> Option<f64>| -> Vec<(f64, f64)> {
             v.iter()
                 .filter_map(|f| g(f).map(|y| (f.position_m * 1e3, y)))
