@@ -442,9 +442,12 @@ pub fn diagnose(
                 .collect()
         })
         .collect();
-    let e0 = prob.evaluate(baseline)?;
+    let mut e0 = prob.evaluate(baseline)?;
     prob.cov = prob.correlated(baseline, &e0, opts.parameter_scatter);
-    let e0 = prob.evaluate(baseline)?;
+    // the same evaluation, its residuals whitened with the covariance just built
+    if let Some(c) = &prob.cov {
+        e0.residuals = c.whiten(&e0.raw);
+    }
     let n = prob.n();
     let chi2_0 = e0.residuals.norm_squared();
     let threshold = chi2_quantile(opts.significance, n);

@@ -84,7 +84,7 @@ pub fn pair(
             };
         }
     }
-    let assign = hungarian(&c);
+    let assign = crate::linear::min_cost_assignment(&c);
     (0..n)
         .map(|i| {
             let k = assign[i];
@@ -93,70 +93,9 @@ pub fn pair(
         .collect()
 }
 
-/// Minimum-cost assignment of a square cost matrix (rows to columns), O(n³) (the
-/// shortest-augmenting-path form of the Hungarian method).
-fn hungarian(c: &[Vec<f64>]) -> Vec<usize> {
-    let n = c.len();
-    let inf = f64::INFINITY;
-    let (mut u, mut v) = (vec![0.0; n + 1], vec![0.0; n + 1]);
-    let (mut p, mut way) = (vec![0usize; n + 1], vec![0usize; n + 1]);
-    for i in 1..=n {
-        p[0] = i;
-        let mut j0 = 0;
-        let mut minv = vec![inf; n + 1];
-        let mut used = vec![false; n + 1];
-        loop {
-            used[j0] = true;
-            let i0 = p[j0];
-            let mut delta = inf;
-            let mut j1 = 0;
-            for j in 1..=n {
-                if !used[j] {
-                    let cur = c[i0 - 1][j - 1] - u[i0] - v[j];
-                    if cur < minv[j] {
-                        minv[j] = cur;
-                        way[j] = j0;
-                    }
-                    if minv[j] < delta {
-                        delta = minv[j];
-                        j1 = j;
-                    }
-                }
-            }
-            for j in 0..=n {
-                if used[j] {
-                    u[p[j]] += delta;
-                    v[j] -= delta;
-                } else {
-                    minv[j] -= delta;
-                }
-            }
-            j0 = j1;
-            if p[j0] == 0 {
-                break;
-            }
-        }
-        loop {
-            let j1 = way[j0];
-            p[j0] = p[j1];
-            j0 = j1;
-            if j0 == 0 {
-                break;
-            }
-        }
-    }
-    let mut ans = vec![0usize; n];
-    for j in 1..=n {
-        if p[j] > 0 {
-            ans[p[j] - 1] = j - 1;
-        }
-    }
-    ans
-}
-
 #[cfg(test)]
 mod tests {
-    use super::hungarian;
+    use crate::linear::min_cost_assignment as hungarian;
 
     /// A 3×3 problem solved by hand: the greedy choice (0.1 first) is not optimal.
     #[test]
