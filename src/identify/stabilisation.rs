@@ -119,16 +119,6 @@ pub(crate) fn diagram(
     })
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// Cluster the stable poles of `d` into modes, ascending in frequency.
 pub(crate) fn cluster(d: &StabilisationDiagram, rules: &StabilityRules) -> Vec<Cluster> {
     let stable: Vec<&DiagramPole> = d
@@ -173,8 +163,8 @@ pub(crate) fn cluster(d: &StabilisationDiagram, rules: &StabilityRules) -> Vec<C
             let mut f: Vec<f64> = members.iter().map(|&i| stable[i].freq_hz).collect();
             let mut z: Vec<f64> = members.iter().map(|&i| stable[i].damping_ratio).collect();
             out.push(Cluster {
-                freq_hz: median(&mut f),
-                damping_ratio: median(&mut z),
+                freq_hz: super::noise::median(&mut f),
+                damping_ratio: super::noise::median(&mut z),
                 count: members.len(),
             });
         }
