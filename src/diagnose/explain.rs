@@ -33,7 +33,7 @@ pub(super) struct Explained {
 /// significance threshold `threshold`) and add the best, one at a time (module docs of
 /// [`super`], step 4–5).
 pub(super) fn explain(
-    prob: &Problem<'_>,
+    prob: &mut Problem<'_>,
     baseline: &DriveModel,
     e0: &Evaluation,
     chi2_0: f64,
@@ -105,23 +105,30 @@ pub(super) fn explain(
             // prediction on held-out positions for the two best of the first step
             let mut held: BTreeMap<String, f64> = BTreeMap::new();
             if step == 0 && prob.positions.len() >= 3 {
-                for f in fitted.iter().take(2) {
-                    let mut tot = 0.0;
-                    let mut cnt = 0usize;
-                    for leave in 0..prob.positions.len() {
-                        let keep: Vec<usize> =
-                            (0..prob.positions.len()).filter(|&i| i != leave).collect();
+                let np = prob.positions.len();
+                // (candidate, left-out position) → (χ², features) of the prediction there
+                let runs: Vec<(usize, usize)> = (0..fitted.len().min(2))
+                    .flat_map(|c| (0..np).map(move |leave| (c, leave)))
+                    .collect();
+                let predicted: Vec<Option<(usize, f64, usize)>> = runs
+                    .par_iter()
+                    .map(|&(c, leave)| {
+                        let f = &fitted[c];
+                        let keep: Vec<usize> = (0..np).filter(|&i| i != leave).collect();
                         let start = Some(f.values.as_slice());
-                        if let Some(ff) =
-                            fit_candidate(prob, &current, &f.cand, opts.grid, Some(&keep), start)
-                        {
-                            let m = apply(&current, &f.cand, &ff.values);
-                            if let Ok(e) = prob.evaluate_with(&m, Some(&[leave])) {
-                                tot += e.residuals.norm_squared();
-                                cnt += e.residuals.len();
-                            }
-                        }
-                    }
+                        let ff =
+                            fit_candidate(prob, &current, &f.cand, opts.grid, Some(&keep), start)?;
+                        let m = apply(&current, &f.cand, &ff.values);
+                        let e = prob.evaluate_with(&m, Some(&[leave])).ok()?;
+                        Some((c, e.residuals.norm_squared(), e.residuals.len()))
+                    })
+                    .collect();
+                for (c, f) in fitted.iter().enumerate().take(2) {
+                    let (tot, cnt) = predicted
+                        .iter()
+                        .flatten()
+                        .filter(|p| p.0 == c)
+                        .fold((0.0, 0usize), |(t, n), p| (t + p.1, n + p.2));
                     if cnt > 0 {
                         held.insert(f.cand.id.clone(), tot / cnt as f64);
                     }
@@ -226,6 +233,17 @@ pub(super) fn explain(
             current = apply(&current, &best.cand, &best.values);
             chi2_current = best.chi2;
             r_current = best.residuals.clone();
+            // the parameter scatter's covariance linearised again, at the model with the
+            // effect in (a 5 kg payload changes the sensitivities of the modes it moves):
+            // the next step asks whether what is left is that scatter
+            if let Some((r, chi2)) = relinearise(prob, &current, opts.parameter_scatter) {
+                evidence.push(format!(
+                    "step {step}: with `{}` in, the parameter scatter's covariance is linearised again at the updated model: χ² {chi2_current:.1} → {chi2:.1}",
+                    best.cand.id
+                ));
+                r_current = r;
+                chi2_current = chi2;
+            }
             added.push(best);
             if chi2_current <= threshold {
                 break;
@@ -312,4 +330,21 @@ pub(super) fn explain(
         evidence,
         partial: partial.map(|p| (p, partial_bic)),
     }
+}
+
+/// Rebuild `prob`'s correlated covariance at `current` and return `current`'s whitened
+/// residuals and χ² under it; None (and `prob` unchanged) where there is no correlated
+/// covariance or `current` cannot be evaluated.
+fn relinearise(
+    prob: &mut Problem<'_>,
+    current: &DriveModel,
+    scatter: f64,
+) -> Option<(nalgebra::DVector<f64>, f64)> {
+    prob.cov.as_ref()?;
+    let e = prob.evaluate(current).ok()?;
+    let cov = prob.correlated(current, &e, scatter)?;
+    let r = cov.whiten(&e.raw);
+    prob.cov = Some(cov);
+    let chi2 = r.norm_squared();
+    Some((r, chi2))
 }

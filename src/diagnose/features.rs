@@ -3,6 +3,7 @@
 
 use crate::linear::{Channel, LinearDrive, LinearError};
 use crate::model::DriveModel;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -167,8 +168,10 @@ pub fn model_modes(
         .iter()
         .map(|p| Ok((pair_key(p), Channel::parse(&p.0)?, Channel::parse(&p.1)?)))
         .collect::<Result<_, crate::linear::ChannelError>>()?;
+    // the positions in parallel (inside a parallel loop over candidates, rayon shares the
+    // cores between both levels)
     positions
-        .iter()
+        .par_iter()
         .map(|&x| {
             let sys = lin.at(x)?;
             let a = sys.modes_below(band.1 * 1.3)?;

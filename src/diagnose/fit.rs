@@ -41,6 +41,11 @@ where
     fit_from(params, grid, None, residuals)
 }
 
+/// The χ² change below which a fit has converged: the decisions taken on χ² (BIC gains of
+/// [`super::DiagnoseOptions::min_bic_gain`], ambiguity within a few units) are on differences
+/// four orders of magnitude larger, so further iterations would change no verdict.
+const CHI2_TOLERANCE: f64 = 1e-3;
+
 fn to_unit(p: &Param, v: f64) -> f64 {
     match p.scale {
         Scale::Log => (v.ln() - p.lo.ln()) / (p.hi.ln() - p.lo.ln()),
@@ -124,7 +129,9 @@ where
         let jtj = jac.transpose() * &jac;
         let g = jac.transpose() * &r;
         let mut improved = false;
-        for _ in 0..8 {
+        // at most 5 tries: μ then is 10⁵ times larger and the step as many times smaller,
+        // no longer a move (a residual that jumps there is a change of mode partner)
+        for _ in 0..5 {
             let mut a = jtj.clone();
             for i in 0..n {
                 a[(i, i)] += mu * jtj[(i, i)].max(1e-12);
@@ -138,6 +145,13 @@ where
                 .zip(delta.iter())
                 .map(|(a, d)| (a + d).clamp(0.0, 1.0))
                 .collect();
+            // the decrease the linearised model predicts for the (clamped) step: below the
+            // tolerance the optimum is reached, and no evaluation is spent on trying
+            let step = DVector::from_fn(n, |i, _| un[i] - u[i]);
+            let predicted = -(2.0 * g.dot(&step) + (&jac * &step).norm_squared());
+            if predicted < CHI2_TOLERANCE {
+                break;
+            }
             match eval(&un, &mut evals) {
                 Some((rn, cn)) if cn < c && rn.len() == r.len() => {
                     let gain = c - cn;
@@ -145,7 +159,7 @@ where
                     r = rn;
                     c = cn;
                     mu = (mu / 3.0).max(1e-9);
-                    improved = gain > 1e-10 * c.max(1e-300);
+                    improved = gain > CHI2_TOLERANCE;
                     break;
                 }
                 _ => mu *= 10.0,
@@ -212,7 +226,19 @@ mod tests {
         .unwrap();
         // closed form: x = Σ t y / Σ t² with y = 2.5 t + 0.01 (t − 3): Σ t(t−3) = 55 − 45 = 10
         let exact = 2.5 + 0.01 * 10.0 / 55.0;
-        assert!((res.values[0] - exact).abs() < 1e-6, "{:?}", res.values);
+        // converged to χ² within CHI2_TOLERANCE of its minimum: Δχ² = Σt²·Δx², so
+        // |Δx| ≤ √(tol/55) ≈ 0.004, a few hundredths of σ_x = 0.135
+        let dx_max = (CHI2_TOLERANCE / 55.0).sqrt();
+        assert!(
+            (res.values[0] - exact).abs() <= dx_max,
+            "{:?} vs {exact}",
+            res.values
+        );
+        let chi2_min: f64 = t
+            .iter()
+            .map(|&t| (exact * t - 2.5 * t - 0.01 * (t - 3.0)).powi(2))
+            .sum();
+        assert!(res.chi2 - chi2_min <= CHI2_TOLERANCE, "{} vs {chi2_min}", res.chi2);
         // σ_x = 1/√(Σ t²) with unit-variance residuals (reduced χ² < 1 → not scaled up)
         assert!(
             (res.sigma[0] - 1.0 / 55f64.sqrt()).abs() < 1e-3,

@@ -318,6 +318,9 @@ pub struct Diagnosis {
     pub chi2_threshold: f64,
     /// Number of features (measured modes).
     pub features: usize,
+    /// Model evaluations the diagnosis spent (each: the model's modes at the measured
+    /// positions): its cost in units of one `feeddrive modes` run.
+    pub evaluations: usize,
     /// Every candidate fitted, best first per step.
     pub candidates: Vec<CandidateScore>,
     /// Per measured mode.
@@ -429,6 +432,7 @@ pub fn diagnose(
         sigma,
         cov: None,
         lin0,
+        evaluations: std::sync::atomic::AtomicUsize::new(0),
     };
     // baseline pairing by frequency and channel visibility; then track by shape
     let e0 = prob.evaluate(baseline)?;
@@ -461,7 +465,7 @@ pub fn diagnose(
         ambiguous_best,
         mut evidence,
         partial,
-    } = explain::explain(&prob, baseline, &e0, chi2_0, threshold, opts);
+    } = explain::explain(&mut prob, baseline, &e0, chi2_0, threshold, opts);
     let partial_bic = partial.as_ref().map_or(f64::INFINITY, |p| p.1);
     let partial = partial.map(|p| p.0);
     let e1 = prob.evaluate(&current)?;
@@ -614,6 +618,9 @@ pub fn diagnose(
         chi2_after: if verdict == Verdict::Named { chi2_after } else { chi2_0 },
         chi2_threshold: threshold,
         features: n,
+        evaluations: prob
+            .evaluations
+            .load(std::sync::atomic::Ordering::Relaxed),
         candidates: scores,
         findings,
         located,

@@ -27,6 +27,8 @@ pub(super) struct Problem<'a> {
     /// independent σ only.
     pub(super) cov: Option<nuisance::Covariance>,
     pub(super) lin0: LinearDrive,
+    /// Model evaluations so far (each: the modes at the evaluated positions).
+    pub(super) evaluations: std::sync::atomic::AtomicUsize,
 }
 
 /// Evaluated model: pairs and residuals.
@@ -49,6 +51,8 @@ impl Problem<'_> {
         model: &DriveModel,
         only: Option<&[usize]>,
     ) -> Result<Evaluation, DiagnoseError> {
+        self.evaluations
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let lin = self.lin0.with_model(model)?;
         let idx: Vec<usize> =
             only.map_or_else(|| (0..self.positions.len()).collect(), <[usize]>::to_vec);

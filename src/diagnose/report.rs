@@ -206,7 +206,7 @@ pub fn markdown(d: &Diagnosis) -> String {
     }
     let _ = writeln!(
         s,
-        "Gap ({}): **{:.2} % before, {:.2} % after**. χ² {:.1} before, {:.1} after, over {} measured modes; noise level (99 % quantile of χ²({})) {:.1}.\n",
+        "Gap ({}): **{:.2} % before, {:.2} % after**. χ² {:.1} before, {:.1} after, over {} measured modes; noise level (99 % quantile of χ²({})) {:.1}. {} model evaluations.\n",
         d.gap_metric,
         d.gap_before * 100.0,
         d.gap_after * 100.0,
@@ -214,7 +214,8 @@ pub fn markdown(d: &Diagnosis) -> String {
         d.chi2_after,
         d.features,
         d.features,
-        d.chi2_threshold
+        d.chi2_threshold,
+        d.evaluations
     );
     let _ = writeln!(s, "![frequencies](frequencies.svg)\n");
     let _ = writeln!(s, "## Where model and measurement disagree\n");

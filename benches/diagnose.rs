@@ -1,0 +1,121 @@
+//! `diagnose` at the size of a real modal test (issue 10: "under 10 s on 2 cores"): 5 table
+//! positions × 3 channel pairs (`motor.torque>motor.angle`, `table.force.x>table.disp.x`,
+//! `table.force.y>table.disp.y`) × 2981 lines (10–1500 Hz at 0.5 Hz), made by `synth` as a
+//! modal test delivers them: a hidden 5 kg payload, every parameter scattered ±2 %, flat
+//! 1.5 % modal damping, 1.5 % relative noise and an absolute floor of 0.2 % of each FRF's
+//! maximum.
+//!
+//! * `diagnose from FRFs`: the whole command without file I/O (identification of every
+//!   position, pairing, the correlated covariance, every candidate fitted, held-out refits,
+//!   the second step, the FRF-level comparison).
+//! * `diagnose from the modal table`: the same data's identified modes given as a table
+//!   (identification done once, outside the timing).
+//! * baseline: one model evaluation (`features::modes_of`: the modes of the baseline at the
+//!   5 positions with their visibility), so that the ratio — the diagnosis in units of model
+//!   evaluations — is meaningful on a loaded machine. `Diagnosis::evaluations` counts them.
+//!
+//! The three are interleaved: one sample of each in turn (criterion groups run one after the
+//! other, so a load that changes between them would bias a ratio of separate groups).
+
+use feeddrive::diagnose::{self, features, synth, DiagnoseOptions};
+use feeddrive::identify::IdentifyOptions;
+use feeddrive::model::{samples, DriveModel};
+use feeddrive::urdf::{self, UrdfOptions};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// The FRF rows of the data set (synthesised once).
+fn rows(base: &DriveModel) -> Vec<feeddrive::report::FrfRow> {
+    let spec = synth::SynthSpec {
+        hidden: vec![("payload-mass".into(), 5.0)],
+        positions: vec![0.05, 0.125, 0.2, 0.275, 0.35],
+        channels: [
+            ("motor.torque", "motor.angle"),
+            ("table.force.x", "table.disp.x"),
+            ("table.force.y", "table.disp.y"),
+        ]
+        .iter()
+        .map(|(i, o)| (i.to_string(), o.to_string()))
+        .collect(),
+        band_hz: (10.0, 1500.0),
+        perturb: 0.02,
+        floor: 0.002,
+        modal_damping: Some(0.015),
+        seed: 3,
+        ..Default::default()
+    };
+    let (_, rows) = synth::synthesize_frf(base, &spec, 0.5, 0.015).expect("synth");
+    assert_eq!(rows.len(), 5 * 3 * 2981);
+    rows
+}
+
+/// Identification of every position, as `diagnose --measured <FRF CSV>` does it.
+fn identified(rows: &[feeddrive::report::FrfRow]) -> features::MeasuredModes {
+    let levels = vec![None; rows.len()];
+    diagnose::measured::from_frf_rows(rows.to_vec(), levels, &IdentifyOptions::default())
+        .expect("identify")
+}
+
+fn time<T>(f: impl FnOnce() -> T) -> Duration {
+    let t = Instant::now();
+    black_box(f());
+    t.elapsed()
+}
+
+fn median(v: &mut [Duration]) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+fn main() {
+    let base = urdf::load(samples::default_drive_path(), &UrdfOptions::default())
+        .expect("default drive")
+        .model;
+    let rows = rows(&base);
+    let modal = identified(&rows);
+    println!(
+        "data: {} FRF lines, {} identified modes at {} positions",
+        rows.len(),
+        modal.modes.len(),
+        modal.positions().len()
+    );
+    let opts = DiagnoseOptions::default();
+    let samples: usize = std::env::var("FEEDDRIVE_BENCH_SAMPLES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
+    let positions = modal.positions();
+    let channels = features::default_channels();
+    let (mut full, mut table, mut one) = (vec![], vec![], vec![]);
+    let mut evaluations = 0;
+    for _ in 0..samples {
+        full.push(time(|| {
+            diagnose::diagnose(&base, &identified(&rows), &opts).expect("diagnose")
+        }));
+        table.push(time(|| {
+            let r = diagnose::diagnose(&base, &modal, &opts).expect("diagnose");
+            evaluations = r.evaluations;
+            r
+        }));
+        one.push(time(|| {
+            features::modes_of(&base, &positions, &channels, (10.0, 1500.0)).expect("modes")
+        }));
+    }
+    let (f, t, o) = (median(&mut full), median(&mut table), median(&mut one));
+    println!("{samples} interleaved samples, medians:");
+    println!(
+        "  diagnose from FRFs        {:8.2} s   ({:.0}× one evaluation)",
+        f.as_secs_f64(),
+        f.as_secs_f64() / o.as_secs_f64()
+    );
+    println!(
+        "  diagnose from the table   {:8.2} s   ({:.0}× one evaluation; {evaluations} evaluations counted)",
+        t.as_secs_f64(),
+        t.as_secs_f64() / o.as_secs_f64()
+    );
+    println!(
+        "  one model evaluation      {:8.2} ms",
+        o.as_secs_f64() * 1e3
+    );
+    println!("  target: diagnose from FRFs under 10 s on 2 cores");
+}
