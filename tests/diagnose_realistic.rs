@@ -110,3 +110,65 @@ fn one_draw() {
         d.chi2_before, d.chi2_threshold, d.features
     );
 }
+
+/// Identified frequencies are no more precise than they claim: FRFs as a modal test delivers
+/// them (the realistic `synth` of these trials, a hidden 5 kg payload, at the two table
+/// positions where the screw's lateral pair (2 % apart) and a trio of modes near 330 Hz sit
+/// within one half-power bandwidth of each other), identified as `diagnose` does; every
+/// identified mode lies within 3 of its stated σ of the nearest true mode (the truth model's
+/// modes, flat modal damping: the undamped frequencies). A merged pair shows as one broader
+/// peak, and its σ grows with that excess damping (`measured::identified_freq_sigma`).
+#[test]
+fn identified_frequencies_are_within_their_stated_sigma() {
+    use feeddrive::diagnose::{features, measured, synth};
+    let model = default_drive();
+    let channels: Vec<(String, String)> = [
+        ("motor.torque", "motor.angle"),
+        ("table.force.x", "table.disp.x"),
+        ("table.force.y", "table.disp.y"),
+    ]
+    .iter()
+    .map(|(i, o)| (i.to_string(), o.to_string()))
+    .collect();
+    let mut worst: f64 = 0.0;
+    for seed in [3, 4] {
+        let spec = synth::SynthSpec {
+            hidden: vec![("payload-mass".into(), 5.0)],
+            positions: vec![0.05, 0.275],
+            channels: channels.clone(),
+            band_hz: (10.0, 1500.0),
+            perturb: 0.02,
+            modal_damping: Some(0.015),
+            seed,
+            ..Default::default()
+        };
+        let truth = synth::truth_model(&model, &spec).unwrap();
+        let (_, rows) = synth::synthesize_frf(&model, &spec, 0.5, 0.015).unwrap();
+        let levels = vec![None; rows.len()];
+        let m = measured::from_frf_rows(rows, levels, &Default::default()).unwrap();
+        let true_modes =
+            features::modes_of(&truth, &spec.positions, &channels, (1.0, 3000.0)).unwrap();
+        for id in &m.modes {
+            let p = spec
+                .positions
+                .iter()
+                .position(|x| (x - id.position_m).abs() < 1e-9);
+            let nearest = true_modes[p.unwrap()]
+                .iter()
+                .map(|t| (id.freq_hz / t.freq_hz - 1.0).abs())
+                .fold(f64::INFINITY, f64::min);
+            let sigma = id.freq_rel_sigma.unwrap();
+            worst = worst.max(nearest / sigma);
+            assert!(
+                nearest <= 3.0 * sigma,
+                "seed {seed}, {:.0} mm: identified {:.2} Hz (ζ {:.2} %) is {:.2} % from the nearest true mode, σ {:.2} %",
+                id.position_m * 1e3,
+                id.freq_hz,
+                id.damping_ratio.unwrap_or(f64::NAN) * 100.0,
+                nearest * 100.0,
+                sigma * 100.0
+            );
+        }
+    }
+    println!("largest |error|/σ: {worst:.2}");
+}

@@ -19,7 +19,7 @@ const W: f64 = 10e-6; // total dead band [m]
 
 fn backlash(lateral: bool) -> Backlash {
     let mut nut = NutInterface::from_model(&default_drive());
-    nut.lateral = lateral;
+    nut.lateral = if lateral { 1.0 } else { 0.0 };
     Backlash::new(nut, W).unwrap()
 }
 

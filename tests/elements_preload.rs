@@ -204,7 +204,7 @@ fn tangent_matches_central_differences() {
     let m = default_drive();
     for lateral in [true, false] {
         let mut base = NutInterface::from_model(&m);
-        base.lateral = lateral;
+        base.lateral = if lateral { 1.0 } else { 0.0 };
         let e = PreloadedNut::new(base, 700.0, 30.0, F_REF).unwrap();
         let d0 = e.approach()[0];
         let n = e.n_local();

@@ -170,7 +170,7 @@ fn expected(knob: Knob, on_in_file: bool) -> (Vec<&'static str>, Vec<&'static st
                 vec!["axial_n_per_m", "radial_n_per_m", "tilting_nm_per_rad"]
             }
             Effect::GuidewayCompliance => vec!["lateral_n_per_m", "vertical_n_per_m"],
-            Effect::NutLateralStiffness => vec!["ball_stiffness_n_per_m"],
+            Effect::NutLateralStiffness => vec!["lateral_strength"],
             Effect::ScrewFlexibility => vec!["young_modulus_pa"],
             Effect::CoulombFriction | Effect::Backlash => unreachable!("not a candidate"),
         },

@@ -213,7 +213,7 @@
          as Table 1 lists it. -->
     <nut link="nut" ball_stiffness_n_per_m="1.37e8" ball_damping_ns_per_m="2740"
          contact_angle_deg="75" helix_angle_deg="17.7" ball_circle_radius_m="0.010"
-         ball_radius_m="0.003969" length_m="0.06">
+         ball_radius_m="0.003969" length_m="0.06" lateral_strength="1">
       <ball_set count="7" phi_start_deg="-270" phi_end_deg="270" flank="1" axial_offset_m="0"/>
     </nut>
     <!-- [T1] lateral 1.86e8 N/m and vertical 1.37e8 N/m for the guideway joints, read as the

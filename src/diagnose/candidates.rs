@@ -218,7 +218,15 @@ pub fn candidates(baseline: &DriveModel) -> Vec<Candidate> {
             Effect::CouplingCompliance => factor("coupling stiffness"),
             Effect::BearingCompliance => factor("bearing stiffness"),
             Effect::GuidewayCompliance => factor("guideway stiffness"),
-            Effect::NutLateralStiffness => factor("nut ball stiffness"),
+            // the strength λ of the lateral and tilting action (1: the full ball-by-ball
+            // interface; 0: the baseline without it)
+            Effect::NutLateralStiffness => Param {
+                name: "nut lateral strength λ".into(),
+                lo: 0.01,
+                hi: 4.0,
+                plausible: (0.01, 4.0),
+                scale: Scale::Log,
+            },
             Effect::ScrewFlexibility => factor("screw Young's modulus"),
             Effect::CoulombFriction | Effect::Backlash => continue,
         };
@@ -303,7 +311,7 @@ pub fn apply(baseline: &DriveModel, c: &Candidate, values: &[f64]) -> DriveModel
                     m.guideway.lateral_stiffness *= v;
                     m.guideway.vertical_stiffness *= v;
                 }
-                Effect::NutLateralStiffness => m.nut.ball_stiffness *= v,
+                Effect::NutLateralStiffness => m.nut.lateral_strength = v,
                 Effect::ScrewFlexibility => m.screw.young_modulus *= v,
                 Effect::CoulombFriction | Effect::Backlash => {}
             }

@@ -238,7 +238,11 @@ mod tests {
             .iter()
             .map(|&t| (exact * t - 2.5 * t - 0.01 * (t - 3.0)).powi(2))
             .sum();
-        assert!(res.chi2 - chi2_min <= CHI2_TOLERANCE, "{} vs {chi2_min}", res.chi2);
+        assert!(
+            res.chi2 - chi2_min <= CHI2_TOLERANCE,
+            "{} vs {chi2_min}",
+            res.chi2
+        );
         // σ_x = 1/√(Σ t²) with unit-variance residuals (reduced χ² < 1 → not scaled up)
         assert!(
             (res.sigma[0] - 1.0 / 55f64.sqrt()).abs() < 1e-3,

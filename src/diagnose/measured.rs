@@ -222,6 +222,7 @@ pub fn from_frf_rows(
     out.band_hz = band;
     out.frfs = frf_rows;
     out.frf_levels = frf_levels;
+    let typical = typical_damping(results.iter().flat_map(|(_, p)| &p.modes));
     for (level, p) in results {
         for (k, m) in p.modes.iter().enumerate() {
             out.modes.push(MeasuredMode {
@@ -229,7 +230,7 @@ pub fn from_frf_rows(
                 mode: k + 1,
                 freq_hz: m.freq_hz,
                 damping_ratio: Some(m.damping_ratio),
-                freq_rel_sigma: Some(IDENTIFIED_FREQ_SIGMA),
+                freq_rel_sigma: Some(identified_freq_sigma(m, typical)),
                 visibility: m
                     .channels
                     .iter()
@@ -240,6 +241,43 @@ pub fn from_frf_rows(
         }
     }
     Ok(out)
+}
+
+/// The median damping ratio of the identified modes (the data's typical damping).
+fn typical_damping<'a>(modes: impl Iterator<Item = &'a identify::IdentifiedMode>) -> f64 {
+    let mut z: Vec<f64> = modes
+        .map(|m| m.damping_ratio)
+        .filter(|z| z.is_finite() && *z > 0.0)
+        .collect();
+    identify::median(&mut z)
+}
+
+/// The relative frequency uncertainty of identified mode `m` in data whose typical damping
+/// is `typical`: [`IDENTIFIED_FREQ_SIGMA`], widened (in quadrature) by what says the
+/// identification may have merged or misplaced it:
+///
+/// * damping in excess of the typical: a peak broader than the others may be two modes within
+///   one bandwidth (two modes `δ` apart look like one mode of damping `ζ + δ/(2f)` near its
+///   centre), so its frequency is known to about that excess half-bandwidth, `(ζ − ζ_typ)·f`;
+/// * the LSCF pole and the LSFD-refined frequency disagreeing: by their difference;
+/// * a mode added from the fit's residual (no stable pole in the stabilisation diagram): to
+///   half the typical half-power half-width, `ζ_typ/2`.
+///
+/// A genuinely more damped mode only loses weight.
+#[must_use]
+pub fn identified_freq_sigma(m: &identify::IdentifiedMode, typical: f64) -> f64 {
+    let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+    let excess = finite(m.damping_ratio - typical).max(0.0);
+    let refined = finite((m.freq_hz - m.lscf_freq_hz) / m.freq_hz).abs();
+    let unstable = if m.stable_count == 0 {
+        0.5 * typical
+    } else {
+        0.0
+    };
+    IDENTIFIED_FREQ_SIGMA
+        .hypot(excess)
+        .hypot(refined)
+        .hypot(unstable)
 }
 
 /// The modal-table CSV text of measured modes (what `feeddrive synth --format modal` writes),
@@ -270,4 +308,47 @@ pub fn modal_table_csv(modes: &[MeasuredMode]) -> String {
         out.push('\n');
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mode(
+        freq_hz: f64,
+        zeta: f64,
+        lscf_freq_hz: f64,
+        stable_count: usize,
+    ) -> identify::IdentifiedMode {
+        identify::IdentifiedMode {
+            freq_hz,
+            damping_ratio: zeta,
+            lscf_freq_hz,
+            lscf_damping_ratio: zeta,
+            stable_count,
+            channels: vec![],
+            fit_error: None,
+            damping_check: identify::DampingCheck {
+                channel: String::new(),
+                half_power: None,
+                real_part: None,
+                disagrees: false,
+            },
+        }
+    }
+
+    /// Each widening adds in quadrature; a stable mode at or below the typical damping, with
+    /// LSCF and LSFD agreeing, keeps the identification's own σ.
+    #[test]
+    fn the_frequency_sigma_widens_with_what_says_a_mode_may_be_merged() {
+        let s = |m| identified_freq_sigma(&m, 0.015);
+        assert_eq!(s(mode(100.0, 0.012, 100.0, 20)), IDENTIFIED_FREQ_SIGMA);
+        let want = (IDENTIFIED_FREQ_SIGMA.powi(2) + 0.009f64.powi(2)).sqrt();
+        assert!((s(mode(100.0, 0.024, 100.0, 20)) - want).abs() < 1e-15);
+        let want = (IDENTIFIED_FREQ_SIGMA.powi(2) + 0.02f64.powi(2)).sqrt();
+        assert!((s(mode(100.0, 0.015, 98.0, 20)) - want).abs() < 1e-12);
+        let want = (IDENTIFIED_FREQ_SIGMA.powi(2) + 0.0075f64.powi(2)).sqrt();
+        assert!((s(mode(100.0, 0.015, 100.0, 0)) - want).abs() < 1e-15);
+        assert_eq!(s(mode(100.0, f64::NAN, 100.0, 20)), IDENTIFIED_FREQ_SIGMA);
+    }
 }

@@ -256,6 +256,13 @@ pub fn standard_cases() -> Vec<Case> {
             &[("nut-lateral-stiffness", 1.0)],
             Some("nut-lateral-stiffness"),
         ),
+        // a third of the ball-by-ball interface's lateral and tilting stiffness
+        case(
+            "nut-lateral-stiffness",
+            Marginal,
+            &[("nut-lateral-stiffness", 0.3)],
+            Some("nut-lateral-stiffness"),
+        ),
         case(
             "screw-flexibility",
             Clear,

@@ -23,7 +23,16 @@
 //!
 //! With `nut-lateral-stiffness` off, each ball keeps only its axial–torsional action
 //! `δ_i = s sin β cos α (t_x − u_x(x_i) − p θ_x(x_i) + p ψ_x)`: the classic one-dimensional
-//! nut spring, distributed over the balls.
+//! nut spring, distributed over the balls. That is exactly the part of the full `δ_i` carried by
+//! the axial translation and rotation (`(r × n)_x = R s sin β sin α = n_x p`, with
+//! `tan α = p/R`); the rest, `δ_i^lat`, comes from the lateral translations and the tilts.
+//!
+//! **Lateral strength** `λ ≥ 0` ([`crate::model::NutSpec::lateral_strength`]): with the effect
+//! on, each ball's deflection is `δ_i = δ_i^ax + √λ·δ_i^lat`, so the interface matrix
+//! `Σ k b bᵀ` keeps its axial–torsional block, its lateral and tilting block scales with `λ`
+//! and the cross terms with `√λ`; it stays a sum of `k b bᵀ` (positive semi-definite) for every
+//! `λ`. `λ = 1` is the full interface above, `λ = 0` the effect off: a continuous knob that
+//! equals the baseline at 0 (what `diagnose` fits as the effect's strength).
 
 use super::{Context, Element, Tangent};
 use crate::coords::{combine, table_point_rows, SparseRow};
@@ -57,8 +66,10 @@ pub struct NutInterface {
     pub radius: f64,
     /// `p = lead/2π` [m/rad].
     pub lead_per_rad: f64,
-    /// Full 3D contact normals (`nut-lateral-stiffness` on) or axial–torsional only.
-    pub lateral: bool,
+    /// Strength `λ` of the lateral and tilting part of each ball's deflection (module docs): 0
+    /// with `nut-lateral-stiffness` off (axial–torsional only), the model's
+    /// `nut.lateral_strength` with it on (1: full 3D contact normals).
+    pub lateral: f64,
 }
 
 impl NutInterface {
@@ -89,7 +100,11 @@ impl NutInterface {
             contact_angle: m.nut.contact_angle,
             radius: m.nut.ball_circle_radius,
             lead_per_rad: p,
-            lateral: m.has(Effect::NutLateralStiffness),
+            lateral: if m.has(Effect::NutLateralStiffness) {
+                m.nut.lateral_strength
+            } else {
+                0.0
+            },
         }
     }
 
@@ -139,22 +154,16 @@ impl NutInterface {
                 let n = self.normal(c);
                 let r = self.point(c);
                 let mut row = [0.0; 12];
-                if self.lateral {
-                    // δ = n·(t + ψ×r − u − θ×r);  n·(ψ×r) = ψ·(r×n)
-                    let rxn = r.cross(&n);
-                    for k in 0..3 {
-                        row[6 + k] = n[k];
-                        row[9 + k] = rxn[k];
-                        row[k] = -n[k];
-                        row[3 + k] = -rxn[k];
-                    }
-                } else {
-                    let a = n.x;
-                    let p = self.lead_per_rad;
-                    row[6] = a;
-                    row[9] = a * p;
-                    row[0] = -a;
-                    row[3] = -a * p;
+                // δ = n·(t + ψ×r − u − θ×r);  n·(ψ×r) = ψ·(r×n). The axial parts (k = 0)
+                // are the axial–torsional action; the lateral and tilting ones carry √λ
+                let rxn = r.cross(&n);
+                let s = self.lateral.sqrt();
+                for k in 0..3 {
+                    let w = if k == 0 { 1.0 } else { s };
+                    row[6 + k] = w * n[k];
+                    row[9 + k] = w * rxn[k];
+                    row[k] = -w * n[k];
+                    row[3 + k] = -w * rxn[k];
                 }
                 row
             })
@@ -195,30 +204,34 @@ impl Element for NutInterface {
             let n = self.normal(c);
             let r = self.point(c);
             let table = table_point_rows(&ctx.coords, &r);
-            if self.lateral {
-                // screw point: u + θ × (0, r_y, r_z)
+            // the axial–torsional part δ^ax (module docs)
+            let a = n.x;
+            let p = self.lead_per_rad;
+            let tx_row = vec![(ctx.coords.table(0), 1.0)];
+            let psi_x = vec![(ctx.coords.table(3), 1.0)];
+            let axial = combine(&[(&tx_row, a), (&psi_x, a * p), (&ux, -a), (&tx, -a * p)]);
+            if self.lateral > 0.0 {
+                // the full δ: screw point u + θ × (0, r_y, r_z), nut point on the table
                 let sx = combine(&[(&ux, 1.0), (&ty, r.z), (&tz, -r.y)]);
                 let sy = combine(&[(&uy, 1.0), (&tx, -r.z)]);
                 let sz = combine(&[(&uz, 1.0), (&tx, r.y)]);
-                rows.push(combine(&[
+                let full = combine(&[
                     (&table[0], n.x),
                     (&table[1], n.y),
                     (&table[2], n.z),
                     (&sx, -n.x),
                     (&sy, -n.y),
                     (&sz, -n.z),
-                ]));
+                ]);
+                if self.lateral == 1.0 {
+                    rows.push(full);
+                } else {
+                    // δ^ax + √λ (δ − δ^ax)
+                    let s = self.lateral.sqrt();
+                    rows.push(combine(&[(&axial, 1.0 - s), (&full, s)]));
+                }
             } else {
-                let a = n.x;
-                let p = self.lead_per_rad;
-                let tx_row = vec![(ctx.coords.table(0), 1.0)];
-                let psi_x = vec![(ctx.coords.table(3), 1.0)];
-                rows.push(combine(&[
-                    (&tx_row, a),
-                    (&psi_x, a * p),
-                    (&ux, -a),
-                    (&tx, -a * p),
-                ]));
+                rows.push(axial);
             }
         }
         Ok(rows)
@@ -315,10 +328,84 @@ mod tests {
     fn axial_only_interface_has_rank_one() {
         let mut nut = NutInterface::from_model(&default_drive());
         let full_axial = nut.rigid_section_matrix()[(0, 0)];
-        nut.lateral = false;
+        nut.lateral = 0.0;
         let k = nut.rigid_section_matrix();
         assert_eq!(rank(&k), 1);
         assert!((k[(0, 0)] / full_axial - 1.0).abs() < 1e-12);
         assert!(k[(1, 1)] == 0.0 && k[(4, 4)] == 0.0);
+    }
+
+    /// The lateral strength λ scales the lateral and tilting block of the interface matrix by
+    /// λ and the cross terms by √λ, and keeps the axial–torsional block (module docs). Closed
+    /// form for the lateral entry of a rigid section: `k_yy = λ Σ k n_y²` over the balls, with
+    /// `n_y = −s sin β sin α sin φ + cos β cos φ` (the normal of the module docs).
+    #[test]
+    fn lateral_strength_scales_the_lateral_block_only() {
+        let m = default_drive();
+        let full = NutInterface::from_model(&m).rigid_section_matrix();
+        for lambda in [0.0, 0.25, 0.5, 2.0] {
+            let mut nut = NutInterface::from_model(&m);
+            nut.lateral = lambda;
+            let k = nut.rigid_section_matrix();
+            let (a, b) = (nut.helix_angle(), nut.contact_angle);
+            let k_yy: f64 = nut
+                .contacts
+                .iter()
+                .map(|c| {
+                    let ny = -c.flank * b.sin() * a.sin() * c.phi.sin() + b.cos() * c.phi.cos();
+                    nut.k_ball * ny * ny
+                })
+                .sum();
+            let scale = k_yy.abs().max(full.amax() * 1e-6);
+            assert!(
+                (k[(7, 7)] - lambda * k_yy).abs() <= 1e-12 * scale,
+                "λ = {lambda}"
+            );
+            let lat = |i: usize| !matches!(i % 6, 0 | 3);
+            for i in 0..12 {
+                for j in 0..12 {
+                    let expected = match (lat(i), lat(j)) {
+                        (false, false) => full[(i, j)],
+                        (true, true) => lambda * full[(i, j)],
+                        _ => lambda.sqrt() * full[(i, j)],
+                    };
+                    assert!(
+                        (k[(i, j)] - expected).abs() <= 1e-12 * full.amax(),
+                        "λ = {lambda}, entry ({i}, {j}): {} vs {expected}",
+                        k[(i, j)]
+                    );
+                }
+            }
+        }
+    }
+
+    /// The element's kinematic rows (what the linear and time-domain paths use) give the same
+    /// interface as the rigid-section rows at every λ: the modes of the drive change
+    /// continuously from the effect off (λ = 0) to the full interface (λ = 1).
+    #[test]
+    fn lateral_strength_is_continuous_between_off_and_full() {
+        use crate::linear::{LinearDrive, LinearOptions};
+        let freqs = |lambda: Option<f64>| -> Vec<f64> {
+            let mut m = default_drive();
+            match lambda {
+                Some(l) => m.nut.lateral_strength = l,
+                None => m.effects.disable(Effect::NutLateralStiffness),
+            }
+            let lin = LinearDrive::new(&m, &LinearOptions::default()).unwrap();
+            let a = lin.at(0.2).unwrap().modes_below(1100.0).unwrap();
+            a.modes.iter().map(|m| m.freq_hz).collect()
+        };
+        let off = freqs(None);
+        let zero = freqs(Some(0.0));
+        assert_eq!(off.len(), zero.len());
+        for (a, b) in off.iter().zip(&zero) {
+            assert!((a / b - 1.0).abs() < 1e-9, "{a} vs {b}");
+        }
+        let full = freqs(Some(1.0));
+        let near = freqs(Some(1.0 - 1e-6));
+        assert_eq!(full.len(), near.len());
+        for (a, b) in full.iter().zip(&near) {
+            assert!((a / b - 1.0).abs() < 1e-5, "{a} vs {b}");
+        }
     }
 }

@@ -83,6 +83,7 @@ pub use modal::{
 };
 pub(crate) use modal_table::modal_table_from_text;
 pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, ModalTableRow};
+pub(crate) use noise::median;
 pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use options::{IdentifyOptions, Weighting};
 pub use plot::stabilisation_svg;

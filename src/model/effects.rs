@@ -13,7 +13,8 @@ pub enum Effect {
     /// Distributed axial/torsional/lateral flexibility of the screw (off: rigid screw).
     ScrewFlexibility,
     /// Radial and tilting restraint of the screw by the nut and the cross-coupling terms of the
-    /// ball-by-ball interface (off: the balls act along the axis only).
+    /// ball-by-ball interface (off: the balls act along the axis only), at the strength
+    /// `nut.lateral_strength` (1: the full interface; [`crate::model::NutSpec::lateral_strength`]).
     NutLateralStiffness,
     /// Torque at the nut proportional to the thrust it transmits (paper 001).
     ThrustTorque,

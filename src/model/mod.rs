@@ -208,6 +208,18 @@ pub struct NutSpec {
     pub length: f64,
     /// The contact points.
     pub ball_sets: Vec<BallSetSpec>,
+    /// Strength `λ ≥ 0` of the interface's lateral and tilting action when
+    /// `nut-lateral-stiffness` is on ([`crate::elements::nut_interface`]): each ball's
+    /// deflection is its axial–torsional part plus `√λ` times its lateral and tilting part, so
+    /// the lateral and tilting stiffnesses scale with `λ` and the axial–torsional ones stay. 1
+    /// (the default) is the full ball-by-ball interface of paper 000 §3.3; 0 is the interface
+    /// with the effect off.
+    #[serde(default = "one")]
+    pub lateral_strength: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// Preload of a double nut (effect `nut-preload`, paper 001): Hertzian contacts, stiffness

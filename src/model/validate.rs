@@ -268,6 +268,7 @@ impl DriveModel {
         c.num("nut.ball_circle_radius", n.ball_circle_radius, Positive);
         c.num("nut.ball_radius", n.ball_radius, Positive);
         c.num("nut.length", n.length, Positive);
+        c.num("nut.lateral_strength", n.lateral_strength, NonNegative);
         c.count("nut.ball_sets", n.ball_sets.len(), 1);
         c.count_in(
             "nut.ball_sets",

@@ -318,6 +318,7 @@ pub(crate) fn model(
             ball_radius: ext.nut.ball_radius,
             length: ext.nut.length,
             ball_sets: ext.nut.ball_sets,
+            lateral_strength: ext.nut.lateral_strength,
         },
         guideway: GuidewaySpec {
             lateral_stiffness: ext.guideway.lateral_stiffness,

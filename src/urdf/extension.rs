@@ -14,7 +14,7 @@
 //!   <radial_bearing position_m radial_n_per_m radial_damping_ns_per_m/>
 //!   <coupling torsional_nm_per_rad damping_nms_per_rad/>
 //!   <nut link ball_stiffness_n_per_m ball_damping_ns_per_m contact_angle_deg helix_angle_deg
-//!        ball_circle_radius_m ball_radius_m length_m>
+//!        ball_circle_radius_m ball_radius_m length_m [lateral_strength]>
 //!     <ball_set count phi_start_deg phi_end_deg flank axial_offset_m/>   (one or more)
 //!   </nut>
 //!   <guideway lateral_n_per_m vertical_n_per_m lateral_damping_ns_per_m
@@ -37,7 +37,9 @@
 //! </feed_drive>
 //! ```
 //!
-//! Attributes in brackets are optional, with these defaults: `residual_preload_n` 0;
+//! Attributes in brackets are optional, with these defaults: `lateral_strength` 1 (the full
+//! ball-by-ball interface when `nut-lateral-stiffness` is on; [`crate::model::NutSpec`]);
+//! `residual_preload_n` 0;
 //! `reference_preload_n` = `preload_n + residual_preload_n` (then it must be > 0); viscous and
 //! bristle damping 0; `guideway_presliding_m` 1e-6 and `bearing_presliding_rad` 1e-4
 //! ([`FrictionSpec::DEFAULT_GUIDEWAY_PRESLIDING`], [`FrictionSpec::DEFAULT_BEARING_PRESLIDING`]).
@@ -103,6 +105,7 @@ pub(crate) struct NutPart {
     pub ball_radius: f64,
     pub length: f64,
     pub ball_sets: Vec<BallSetSpec>,
+    pub lateral_strength: f64,
 }
 
 pub(crate) struct GuidewayPart {
@@ -219,6 +222,7 @@ pub(crate) fn parse(fd: &El) -> Result<Extension, UrdfError> {
         ball_radius: nut_scalars.5,
         length: nut_scalars.6,
         ball_sets,
+        lateral_strength: n.opt_f64("lateral_strength", NonNegative)?.unwrap_or(1.0),
     };
     let g = required(fd, "guideway")?;
     let guideway = GuidewayPart {

@@ -54,6 +54,7 @@ pub(crate) const SCHEMA: [(&str, &[&str]); 15] = [
             "ball_circle_radius_m",
             "ball_radius_m",
             "length_m",
+            "lateral_strength",
         ],
     ),
     (
