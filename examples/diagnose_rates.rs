@@ -6,7 +6,11 @@
 //! ```sh
 //! cargo run --release --example diagnose_rates -- --draws 50          # modal tables
 //! cargo run --release --example diagnose_rates -- --draws 10 --frf    # FRFs, identified
+//! cargo run --release --example diagnose_rates -- --draws 10 --frf --frequencies-only
 //! ```
+//!
+//! `--frequencies-only` switches the amplitude features off (`amplitude_tolerance` 0), to see
+//! what the FRF amplitudes add. `--out DIR` (default `out/diagnose_rates`).
 //!
 //! Prints the Markdown table of the README and writes it with every draw's outcome to
 //! `out/diagnose_rates/` (`rates.md`, `outcomes.csv`).
@@ -20,6 +24,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut draws = 50u64;
     let mut frf = false;
+    let mut frequencies_only = false;
+    let mut out = std::path::PathBuf::from("out/diagnose_rates");
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -31,17 +37,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .ok_or("--draws: expected a count ≥ 1")?;
             }
             "--frf" => frf = true,
+            "--frequencies-only" => frequencies_only = true,
+            "--out" => out = it.next().ok_or("--out: expected a directory")?.into(),
             other => {
-                return Err(format!("unknown argument `{other}`; expected --draws N, --frf").into())
+                return Err(format!(
+                    "unknown argument `{other}`; expected --draws N, --frf, --frequencies-only, --out DIR"
+                )
+                .into())
             }
         }
     }
     let model = default_drive();
     let cases = standard_cases();
-    let opts = TrialOptions {
+    let mut opts = TrialOptions {
         frf,
         ..TrialOptions::default()
     };
+    if frequencies_only {
+        opts.diagnose.amplitude_tolerance = 0.0;
+    }
     let jobs: Vec<(usize, u64)> = (0..cases.len())
         .flat_map(|i| (0..draws).map(move |s| (i, 1000 + s)))
         .collect();
@@ -62,16 +76,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     bar.finish_and_clear();
     let table = rate_table(&cases, &outcomes);
     println!(
-        "{} draws per case, {} data, {:.0} s\n\n{table}",
+        "{} draws per case, {} data{}, {:.0} s\n\n{table}",
         draws,
         if frf {
             "FRF (identified)"
         } else {
             "modal-table"
         },
+        if frf && frequencies_only {
+            ", frequencies only"
+        } else {
+            ""
+        },
         t0.elapsed().as_secs_f64()
     );
-    let dir = std::path::Path::new("out/diagnose_rates");
+    let dir = out.as_path();
     std::fs::create_dir_all(dir)?;
     let mut csv = String::from(
         "case,size,seed,decoys,verdict,effect,ambiguous_with,fitted,right,strength_ok\n",

@@ -88,13 +88,12 @@ fn one_draw() {
     };
     let cases = standard_cases();
     let c = &cases[env("FEEDDRIVE_CASE", 0) as usize];
-    let (o, d) = run(
-        &default_drive(),
-        c,
-        env("FEEDDRIVE_SEED", 100),
-        &TrialOptions::default(),
-    )
-    .unwrap();
+    // FEEDDRIVE_FRF=1: FRFs through identification instead of a modal table
+    let opts = TrialOptions {
+        frf: env("FEEDDRIVE_FRF", 0) == 1,
+        ..TrialOptions::default()
+    };
+    let (o, d) = run(&default_drive(), c, env("FEEDDRIVE_SEED", 100), &opts).unwrap();
     println!("{o:#?}");
     for l in d.located.iter().chain(&d.evidence) {
         println!("{l}");
@@ -171,4 +170,64 @@ fn identified_frequencies_are_within_their_stated_sigma() {
         }
     }
     println!("largest |error|/σ: {worst:.2}");
+}
+
+/// The amplitude features compare like with like: the residues the identification estimates
+/// from FRFs (LSFD, `H = Σ A/(iω − s) + Ā/(iω − s̄)`) equal the model's own
+/// (`ModalAnalysis::residues_and_visibility`, from the state-space partial fractions) for the
+/// modes that stand clearly out of the noise, on the default drive's FRFs with 0.2 % noise and
+/// no parameter scatter: the same convention, the same units (rad/s × the FRF's unit; the
+/// torque→angle and force→displacement receptances).
+#[test]
+fn identified_residues_equal_the_model_residues() {
+    use feeddrive::diagnose::{features, measured, synth};
+    let model = default_drive();
+    let channels: Vec<(String, String)> = [
+        ("motor.torque", "motor.angle"),
+        ("table.force.x", "table.disp.x"),
+    ]
+    .iter()
+    .map(|(i, o)| (i.to_string(), o.to_string()))
+    .collect();
+    let spec = synth::SynthSpec {
+        positions: vec![0.2],
+        channels: channels.clone(),
+        band_hz: (50.0, 1100.0),
+        perturb: 0.0,
+        floor: 0.0,
+        seed: 5,
+        ..Default::default()
+    };
+    let (_, rows) = synth::synthesize_frf(&model, &spec, 0.5, 0.002).unwrap();
+    let levels = vec![None; rows.len()];
+    let m = measured::from_frf_rows(rows, levels, &Default::default()).unwrap();
+    let truth = features::modes_of(&model, &[0.2], &channels, (50.0, 1100.0)).unwrap();
+    let mut compared = 0;
+    for id in &m.modes {
+        let t = truth[0]
+            .iter()
+            .min_by(|a, b| {
+                (a.freq_hz - id.freq_hz)
+                    .abs()
+                    .total_cmp(&(b.freq_hz - id.freq_hz).abs())
+            })
+            .unwrap();
+        if (t.freq_hz / id.freq_hz - 1.0).abs() > 0.002 {
+            continue;
+        }
+        for (key, r) in &id.residues {
+            let model_abs = t.residues[key];
+            let err = (r.abs / model_abs - 1.0).abs();
+            assert!(
+                err <= 0.05_f64.max(3.0 * r.rel_sigma),
+                "{:.1} Hz on {key}: identified |A| {:.4e}, model {:.4e} ({:.1} %)",
+                id.freq_hz,
+                r.abs,
+                model_abs,
+                err * 100.0
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 4, "only {compared} residues compared");
 }

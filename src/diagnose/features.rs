@@ -46,6 +46,19 @@ pub struct MeasuredMode {
     /// Excitation level of the data the mode comes from (the `level` column: rms of the
     /// input channel, SI units), if stated.
     pub level: Option<f64>,
+    /// The mode's residue per channel pair where it stands clearly out of the noise
+    /// (identified from FRFs; empty for a modal table): the amplitude features.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub residues: BTreeMap<String, Residue>,
+}
+
+/// A measured residue magnitude and its relative uncertainty.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Residue {
+    /// `|A|` of the pole-residue form `H = Σ A/(iω − s) + Ā/(iω − s̄)` (the FRF's unit × rad/s).
+    pub abs: f64,
+    /// Relative standard uncertainty of `|A|` from the identification.
+    pub rel_sigma: f64,
 }
 
 /// Measured modes, with the channel pairs and the band they come from.
@@ -140,6 +153,9 @@ pub struct ModelMode {
     /// Visibility per channel pair `in→out`: the mode's own term at its resonance over the
     /// whole FRF there (1: the mode makes the response; ≪ 1: hidden by other modes).
     pub visibility: BTreeMap<String, f64>,
+    /// Residue magnitude `|A|` per channel pair (as [`Residue::abs`]); NaN where the model's
+    /// modes have no partial fractions.
+    pub residues: BTreeMap<String, f64>,
 }
 
 impl ModelMode {
@@ -175,24 +191,30 @@ pub fn model_modes(
         .map(|&x| {
             let sys = lin.at(x)?;
             let a = sys.modes_below(band.1 * 1.3)?;
-            let mut vis: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); a.modes.len()];
+            let n = a.modes.len();
+            let mut vis: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); n];
+            let mut res: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); n];
             // visibility: the mode's own term at its resonance over the whole FRF there (a
             // mode that makes up most of the response at its frequency shows as a peak,
-            // whatever the level of the FRF elsewhere in the band)
+            // whatever the level of the FRF elsewhere in the band); residues from the same
+            // partial fractions
             for (key, i, o) in &parsed {
-                for (v, x) in vis.iter_mut().zip(sys.mode_visibility(&a, i, o)?) {
-                    v.insert(key.clone(), x);
+                let (r, v) = sys.mode_residues_and_visibility(&a, i, o)?;
+                for k in 0..n {
+                    vis[k].insert(key.clone(), v[k]);
+                    res[k].insert(key.clone(), r[k]);
                 }
             }
             Ok(a.modes
                 .iter()
-                .zip(vis)
-                .map(|(m, visibility)| ModelMode {
+                .zip(vis.into_iter().zip(res))
+                .map(|(m, (visibility, residues))| ModelMode {
                     freq_hz: m.freq_hz,
                     damping_ratio: m.damping_ratio,
                     dominant: m.dominant.clone(),
                     parts: m.parts.clone(),
                     visibility,
+                    residues,
                 })
                 .collect())
         })

@@ -274,6 +274,7 @@ pub(crate) fn as_partner(m: &MeasuredMode) -> ModelMode {
         dominant: String::new(),
         parts: BTreeMap::new(),
         visibility,
+        residues: m.residues.iter().map(|(k, r)| (k.clone(), r.abs)).collect(),
     }
 }
 
@@ -290,6 +291,7 @@ mod tests {
             freq_rel_sigma: Some(0.002),
             visibility: BTreeMap::new(),
             level: Some(level),
+            residues: BTreeMap::new(),
         }
     }
 

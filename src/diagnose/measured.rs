@@ -153,6 +153,7 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
                     freq_rel_sigma: None,
                     visibility: BTreeMap::new(),
                     level,
+                    residues: BTreeMap::new(),
                 });
             }
         } else {
@@ -237,6 +238,7 @@ pub fn from_frf_rows(
                     .map(|c| (c.channel.clone(), c.visibility.min(1.0)))
                     .collect(),
                 level,
+                residues: residues(m, typical),
             });
         }
     }
@@ -278,6 +280,42 @@ pub fn identified_freq_sigma(m: &identify::IdentifiedMode, typical: f64) -> f64 
         .hypot(excess)
         .hypot(refined)
         .hypot(unstable)
+}
+
+/// A residue is an amplitude feature where the mode stands this many times above the FRF's
+/// noise floor in that channel (below, its magnitude is mostly the noise's).
+pub const RESIDUE_MIN_PEAK_OVER_FLOOR: f64 = 10.0;
+
+/// Identified mode `m`'s residues on the channels where it shows clearly
+/// ([`RESIDUE_MIN_PEAK_OVER_FLOOR`]), each with its relative uncertainty: the noise's share
+/// of its peak (`2/(peak/floor)`), widened where the frequency's σ is
+/// ([`identified_freq_sigma`]: a mode that may be merged with a neighbour shares its residue
+/// with it) by that widening over the typical damping (a shift of one half-power half-width
+/// makes the residue uncertain by about its own size).
+fn residues(
+    m: &identify::IdentifiedMode,
+    typical: f64,
+) -> BTreeMap<String, super::features::Residue> {
+    let widen = (identified_freq_sigma(m, typical).powi(2) - IDENTIFIED_FREQ_SIGMA.powi(2))
+        .max(0.0)
+        .sqrt();
+    let merged = if typical > 0.0 { widen / typical } else { 0.0 };
+    m.channels
+        .iter()
+        .filter(|c| {
+            c.shows
+                && c.peak_over_floor >= RESIDUE_MIN_PEAK_OVER_FLOOR
+                && c.residue_abs.is_finite()
+                && c.residue_abs > 0.0
+        })
+        .map(|c| {
+            let r = super::features::Residue {
+                abs: c.residue_abs,
+                rel_sigma: (2.0 / c.peak_over_floor).hypot(merged),
+            };
+            (c.channel.clone(), r)
+        })
+        .collect()
 }
 
 /// The modal-table CSV text of measured modes (what `feeddrive synth --format modal` writes),

@@ -126,6 +126,10 @@ pub struct DiagnoseOptions {
     pub max_effects: usize,
     /// Grid points per parameter before the Levenberg–Marquardt refinement (default 9).
     pub grid: usize,
+    /// Relative tolerance of the model's residue magnitudes (the FRF amplitudes of its modes)
+    /// beside the identification's own σ: the damping model, the reduction, the channels'
+    /// calibration (default 0.1). 0 switches the amplitude features off (frequencies alone).
+    pub amplitude_tolerance: f64,
     /// The time-domain check of a level-dependent discrepancy ([`time_domain`]).
     pub time_domain: time_domain::CheckOptions,
 }
@@ -167,6 +171,7 @@ impl Default for DiagnoseOptions {
             explained_fraction: 0.7,
             max_effects: 3,
             grid: 9,
+            amplitude_tolerance: 0.1,
             time_domain: time_domain::CheckOptions::default(),
         }
     }
@@ -318,6 +323,9 @@ pub struct Diagnosis {
     pub chi2_threshold: f64,
     /// Number of features (measured modes).
     pub features: usize,
+    /// Number of amplitude features (residue magnitudes of measured modes on the channels where
+    /// they show clearly; 0 for a modal table); the χ² is over `features + amplitude_features`.
+    pub amplitude_features: usize,
     /// Model evaluations the diagnosis spent (each: the model's modes at the measured
     /// positions): its cost in units of one `feeddrive modes` run.
     pub evaluations: usize,
@@ -422,6 +430,22 @@ pub fn diagnose(
                 .collect()
         })
         .collect();
+    // amplitude features: each residue the identification found clear, σ of ln|A| from the
+    // identification and the model's amplitude tolerance together
+    let amplitudes: Vec<Vec<(usize, String, f64)>> = per_position
+        .iter()
+        .map(|ms| {
+            ms.iter()
+                .enumerate()
+                .flat_map(|(i, m)| {
+                    m.residues.iter().map(move |(key, r)| {
+                        (i, key.clone(), r.rel_sigma.hypot(opts.amplitude_tolerance))
+                    })
+                })
+                .filter(|_| opts.amplitude_tolerance > 0.0)
+                .collect()
+        })
+        .collect();
     let lin0 = LinearDrive::new(baseline, &LinearOptions::default())?;
     let mut prob = Problem {
         positions: positions.clone(),
@@ -430,6 +454,7 @@ pub fn diagnose(
         references: per_position.iter().map(|v| vec![None; v.len()]).collect(),
         per_position,
         sigma,
+        amplitudes,
         cov: None,
         lin0,
         evaluations: std::sync::atomic::AtomicUsize::new(0),
@@ -617,7 +642,8 @@ pub fn diagnose(
         chi2_before: chi2_0,
         chi2_after: if verdict == Verdict::Named { chi2_after } else { chi2_0 },
         chi2_threshold: threshold,
-        features: n,
+        features: prob.n_modes(),
+        amplitude_features: n - prob.n_modes(),
         evaluations: prob
             .evaluations
             .load(std::sync::atomic::Ordering::Relaxed),

@@ -23,6 +23,9 @@ pub(super) struct Problem<'a> {
     pub(super) references: Vec<Vec<Option<BTreeMap<String, f64>>>>,
     /// Per position and measured mode, the independent σ (relative).
     pub(super) sigma: Vec<Vec<f64>>,
+    /// Per position, the amplitude features: (measured mode, channel key, independent σ of
+    /// `ln |A|`), after all the frequency features in the feature vector.
+    pub(super) amplitudes: Vec<Vec<(usize, String, f64)>>,
     /// The features' covariance with the correlated parameter scatter ([`nuisance`]); None:
     /// independent σ only.
     pub(super) cov: Option<nuisance::Covariance>,
@@ -42,7 +45,13 @@ pub(super) struct Evaluation {
 }
 
 impl Problem<'_> {
+    /// Number of features: the measured modes' frequencies and their amplitudes.
     pub(super) fn n(&self) -> usize {
+        self.n_modes() + self.amplitudes.iter().map(Vec::len).sum::<usize>()
+    }
+
+    /// Number of measured modes (the frequency features, first in the feature vector).
+    pub(super) fn n_modes(&self) -> usize {
         self.per_position.iter().map(Vec::len).sum()
     }
 
@@ -73,6 +82,22 @@ impl Problem<'_> {
                 features.push(offset + i);
             }
             pairs.push(pr);
+        }
+        // amplitude features: ln(|A_model| / |A_measured|) of each paired mode on each channel
+        // where it shows clearly (unpaired: 0, the frequency feature carries the miss)
+        let n_modes = self.n_modes();
+        for (k, &p) in idx.iter().enumerate() {
+            let offset: usize = n_modes + self.amplitudes[..p].iter().map(Vec::len).sum::<usize>();
+            for (t, (i, key, s)) in self.amplitudes[p].iter().enumerate() {
+                let measured = self.per_position[p][*i].residues.get(key).map(|r| r.abs);
+                let model = pairs[k][*i].and_then(|j| modes[k][j].residues.get(key).copied());
+                raw.push(match (model, measured) {
+                    (Some(a), Some(b)) if a.is_finite() && a > 0.0 && b > 0.0 => (a / b).ln(),
+                    _ => 0.0,
+                });
+                sig.push(*s);
+                features.push(offset + t);
+            }
         }
         let raw = DVector::from_vec(raw);
         let residuals = match &self.cov {
@@ -126,11 +151,19 @@ impl Problem<'_> {
                     params: vec![],
                 };
                 let e = self.evaluate(&apply(baseline, &c, &[1.0 + h])).ok()?;
+                let n_modes = self.n_modes();
                 Some(DVector::from_fn(e.raw.len(), |i, _| {
-                    let same = e.raw[i] != pairing::MAX_DISTANCE.ln_1p()
-                        && e0.raw[i] != pairing::MAX_DISTANCE.ln_1p();
                     let s = (e.raw[i] - e0.raw[i]) / h.ln_1p();
-                    if same && s.abs() <= 1.0 {
+                    // a frequency moving by more than the parameter, or an amplitude by more
+                    // than 5 times it, is a change of partner, not a slope
+                    let (same, max) = if i < n_modes {
+                        let same = e.raw[i] != pairing::MAX_DISTANCE.ln_1p()
+                            && e0.raw[i] != pairing::MAX_DISTANCE.ln_1p();
+                        (same, 1.0)
+                    } else {
+                        (e.raw[i] != 0.0 && e0.raw[i] != 0.0, 5.0)
+                    };
+                    if same && s.abs() <= max {
                         s
                     } else {
                         0.0
@@ -141,7 +174,13 @@ impl Problem<'_> {
         let n = e0.raw.len();
         let cols: Vec<DVector<f64>> = cols.into_iter().flatten().collect();
         let s = DMatrix::from_fn(n, cols.len(), |i, j| cols[j][i]);
-        let indep: Vec<f64> = self.sigma.iter().flatten().copied().collect();
+        let indep: Vec<f64> = self
+            .sigma
+            .iter()
+            .flatten()
+            .copied()
+            .chain(self.amplitudes.iter().flatten().map(|a| a.2))
+            .collect();
         nuisance::Covariance::new(&indep, &s, nuisance::uniform_sd(scatter))
     }
 

@@ -206,14 +206,15 @@ pub fn markdown(d: &Diagnosis) -> String {
     }
     let _ = writeln!(
         s,
-        "Gap ({}): **{:.2} % before, {:.2} % after**. χ² {:.1} before, {:.1} after, over {} measured modes; noise level (99 % quantile of χ²({})) {:.1}. {} model evaluations.\n",
+        "Gap ({}): **{:.2} % before, {:.2} % after**. χ² {:.1} before, {:.1} after, over {} measured modes and {} of their FRF amplitudes; noise level (99 % quantile of χ²({})) {:.1}. {} model evaluations.\n",
         d.gap_metric,
         d.gap_before * 100.0,
         d.gap_after * 100.0,
         d.chi2_before,
         d.chi2_after,
         d.features,
-        d.features,
+        d.amplitude_features,
+        d.features + d.amplitude_features,
         d.chi2_threshold,
         d.evaluations
     );

@@ -197,6 +197,7 @@ pub fn synthesize(
                 freq_rel_sigma: Some(spec.freq_noise),
                 visibility: BTreeMap::new(),
                 level: None,
+                residues: BTreeMap::new(),
             });
         }
     }
@@ -225,9 +226,15 @@ pub fn synthesize_frf(
         for pair in &spec.channels {
             let (ci, co) = parse_pair(pair)?;
             let h = sys.frf(&a, &ci, &co, &freqs)?;
+            let max = h.iter().map(|h| h.norm()).fold(0.0, f64::max);
+            // a channel that does not move in the truth (the table's lateral channel of a
+            // truth with rigid guideways) is not a measurement anyone would deliver: left out
+            if max == 0.0 {
+                continue;
+            }
             let noise = Noise {
                 relative: frf_noise,
-                floor: spec.floor * h.iter().map(|h| h.norm()).fold(0.0, f64::max),
+                floor: spec.floor * max,
             };
             rows.extend(noisy_rows(
                 x,

@@ -229,6 +229,7 @@ fn simulated_freq(
         freq_rel_sigma: None,
         visibility: BTreeMap::new(),
         level: None,
+        residues: BTreeMap::new(),
     };
     let partners: Vec<ModelMode> = sim.modes.iter().map(as_partner).collect();
     Ok(pair(&[&m], &partners, &[None])[0].map(|j| partners[j].freq_hz))

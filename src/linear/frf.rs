@@ -126,7 +126,31 @@ impl ModalAnalysis {
         c_r: &DVector<f64>,
         order: u8,
     ) -> Result<Vec<f64>, LinearError> {
+        self.residues_and_visibility(b_r, c_r, order).map(|r| r.1)
+    }
+
+    /// Each listed mode's residue magnitude in the FRF of `c_r` to `b_r` (derivative order
+    /// `order`): `|r_j|·|s_j|^order`, the `|A|` of the pole-residue form
+    /// `H = Σ A/(iω − s) + Ā/(iω − s̄)` an LSFD fit of that FRF estimates (in the FRF's unit ×
+    /// rad/s), and [`ModalAnalysis::mode_visibility`] from the same residues. Without partial
+    /// fractions (an ill-conditioned eigenvector matrix) the residues are NaN.
+    pub fn residues_and_visibility(
+        &self,
+        b_r: &DVector<f64>,
+        c_r: &DVector<f64>,
+        order: u8,
+    ) -> Result<(Vec<f64>, Vec<f64>), LinearError> {
         let (peaks, res) = self.peaks_and_residues(b_r, c_r, order);
+        let abs = self
+            .modes
+            .iter()
+            .map(|m| {
+                let s = self.s[m.index];
+                res.as_ref().map_or(f64::NAN, |r| {
+                    r[m.index].norm() * s.norm().powi(i32::from(order))
+                })
+            })
+            .collect();
         let fd: Vec<f64> = self
             .modes
             .iter()
@@ -148,11 +172,12 @@ impl ModalAnalysis {
                 .map(|h| h.norm())
                 .collect(),
         };
-        Ok(peaks
+        let vis = peaks
             .iter()
             .zip(h)
             .map(|(p, h)| (p / h.max(1e-300)).min(1.0))
-            .collect())
+            .collect();
+        Ok((abs, vis))
     }
 
     fn peaks_and_residues(
@@ -202,6 +227,18 @@ impl LinearSystem {
         let b = self.reduce_row(&input.row(self)?);
         let c = self.reduce_row(&output.row(self)?);
         modal.mode_visibility(&b, &c, output.order())
+    }
+
+    /// [`ModalAnalysis::residues_and_visibility`] for a channel pair.
+    pub fn mode_residues_and_visibility(
+        &self,
+        modal: &ModalAnalysis,
+        input: &Channel,
+        output: &Channel,
+    ) -> Result<(Vec<f64>, Vec<f64>), LinearError> {
+        let b = self.reduce_row(&input.row(self)?);
+        let c = self.reduce_row(&output.row(self)?);
+        modal.residues_and_visibility(&b, &c, output.order())
     }
 
     /// [`ModalAnalysis::mode_peaks`] for a channel pair.
