@@ -28,4 +28,5 @@ pub mod model;
 pub mod report;
 pub mod screw;
 pub mod sim;
+pub mod uff;
 pub mod urdf;
