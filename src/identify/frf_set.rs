@@ -29,8 +29,24 @@ impl FrfChannel {
     /// acceleration), read from the channel name (`crate::linear::Channel`); 0 for names
     /// that are not channels of the model.
     #[must_use]
+    /// Names that are not model channels may end in `.disp`, `.vel` or `.accel` (as the
+    /// channels read from a UFF file do, e.g. `3+z.accel`): 0, 1, 2.
     pub fn output_order(&self) -> u8 {
-        crate::linear::Channel::parse(&self.output).map_or(0, |c| c.order())
+        crate::linear::Channel::parse(&self.output).map_or_else(
+            |_| match self.output.rsplit_once('.').map(|(_, q)| q) {
+                Some("vel") => 1,
+                Some("accel") => 2,
+                _ => 0,
+            },
+            |c| c.order(),
+        )
+    }
+
+    /// Whether input and output are channels of the drive model (`crate::linear::Channel`).
+    #[must_use]
+    pub fn is_drive_channel(&self) -> bool {
+        crate::linear::Channel::parse(&self.input).is_ok()
+            && crate::linear::Channel::parse(&self.output).is_ok()
     }
 }
 
@@ -44,6 +60,17 @@ pub struct PositionFrfs {
 }
 
 impl PositionFrfs {
+    /// `table at 200.0 mm` if every channel is a channel of the drive model, else
+    /// `measured structure` (data of any structure have no table position).
+    #[must_use]
+    pub fn label(&self) -> String {
+        if !self.channels.is_empty() && self.channels.iter().all(FrfChannel::is_drive_channel) {
+            format!("table at {:.1} mm", self.position_m * 1e3)
+        } else {
+            "measured structure".into()
+        }
+    }
+
     /// Check that every channel has lines, finite values and positive, strictly increasing
     /// frequencies.
     pub fn validate(&self) -> Result<(), IdentifyError> {

@@ -63,6 +63,7 @@ mod augment;
 mod crosscheck;
 mod error;
 mod frf_set;
+mod from_uff;
 mod lscf;
 mod lsfd;
 mod modal;
@@ -72,12 +73,15 @@ mod options;
 mod plot;
 #[doc(hidden)]
 pub mod realistic;
+mod select;
+mod shapes;
 mod stabilisation;
 mod subband;
 
 pub use crosscheck::{DampingCheck, RealPartExtrema};
 pub use error::IdentifyError;
 pub use frf_set::{group_frf_rows, FrfChannel, PositionFrfs};
+pub use from_uff::{frfs_from_uff, ChannelMap, FrfType, UffFrfs};
 pub use modal::{
     identify_position, ChannelFit, ChannelParticipation, IdentifiedMode, PositionModal,
 };
@@ -85,7 +89,9 @@ pub(crate) use modal_table::modal_table_from_text;
 pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, ModalTableRow};
 pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use options::{IdentifyOptions, Weighting};
-pub use plot::stabilisation_svg;
+pub use plot::{mac_svg, stabilisation_svg};
+pub use select::{correct_exponential_window, keep_nearest_modes};
+pub use shapes::{mac, mode_shapes, mpc, mpd_deg, shapes_table, ModalShapes, ModeShape};
 pub use stabilisation::{DiagramPole, PoleStatus, StabilisationDiagram};
 
 /// Group `rows` by position and identify every position.
@@ -111,8 +117,8 @@ pub fn modal_results_table(results: &[PositionModal]) -> String {
     for p in results {
         let _ = writeln!(
             s,
-            "\ntable at {:.1} mm, band {:.1}-{:.1} Hz, {} modes",
-            p.position_m * 1e3,
+            "\n{}, band {:.1}-{:.1} Hz, {} modes",
+            p.label,
             p.band_hz.0,
             p.band_hz.1,
             p.modes.len()

@@ -82,6 +82,10 @@ pub struct ChannelFit {
 pub struct PositionModal {
     /// Table position \[m\].
     pub position_m: f64,
+    /// What the data are, for titles and messages: `table at 200.0 mm` for a drive's
+    /// channels, `measured structure` for any other channel names
+    /// ([`PositionFrfs::label`]); a caller may replace it (the CLI puts the file name).
+    pub label: String,
     /// Band used \[Hz\]: the lowest and highest line inside the requested band.
     pub band_hz: (f64, f64),
     /// Identified modes, ascending frequency.
@@ -456,6 +460,7 @@ pub fn identify_position(
             }
         })
         .collect();
+    let label = data.label();
     let mut warnings = Vec::new();
     // windows where the stitched model is still above the noise
     // (a window counts if its worst channel's rms residual is ≥ WARN_RATIO× its noise; the
@@ -464,8 +469,7 @@ pub fn identify_position(
     global_mis.retain(|g| g.worst.1 >= WARN_RATIO);
     for g in global_mis.iter().take(MAX_WARNINGS) {
         warnings.push(format!(
-            "table at {:.1} mm: the fit stays above the noise in {:.1}-{:.1} Hz ({} at {:.1}× its noise, largest residual at {:.1} Hz): a mode may be missing or misfit there",
-            x * 1e3,
+            "{label}: the fit stays above the noise in {:.1}-{:.1} Hz ({} at {:.1}× its noise, largest residual at {:.1} Hz): a mode may be missing or misfit there",
             g.from_hz,
             g.to_hz,
             names[g.worst.0],
@@ -475,8 +479,7 @@ pub fn identify_position(
     }
     if global_mis.len() > MAX_WARNINGS {
         warnings.push(format!(
-            "table at {:.1} mm: and {} more windows above the noise",
-            x * 1e3,
+            "{label}: and {} more windows above the noise",
             global_mis.len() - MAX_WARNINGS
         ));
     }
@@ -568,16 +571,15 @@ pub fn identify_position(
     }
     if modes.is_empty() {
         warnings.push(format!(
-            "table at {:.1} mm: no mode found in {:.1}-{:.1} Hz",
-            x * 1e3,
-            f_bottom,
-            f_top
+            "{label}: no mode found in {:.1}-{:.1} Hz",
+            f_bottom, f_top
         ));
     }
     let mut all = diagram_poles;
     all.sort_by(|a, b| a.order.cmp(&b.order).then(a.freq_hz.total_cmp(&b.freq_hz)));
     Ok(PositionModal {
         position_m: x,
+        label,
         band_hz: (f_bottom, f_top),
         modes,
         fit: channel_fit,

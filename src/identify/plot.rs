@@ -30,10 +30,7 @@ pub fn stabilisation_svg(
         root.fill(&WHITE).map_err(|e| perr(path, e))?;
         let mut ch = ChartBuilder::on(&root)
             .caption(
-                format!(
-                    "stabilisation diagram, table at {:.1} mm",
-                    result.position_m * 1e3
-                ),
+                format!("stabilisation diagram, {}", result.label),
                 ("sans-serif", 20),
             )
             .margin(10)
@@ -109,4 +106,77 @@ pub fn stabilisation_svg(
         root.present().map_err(|e| perr(path, e))?;
     }
     write_atomic(path, svg.as_bytes())
+}
+
+/// Write the autoMAC of `shapes` as an SVG matrix to `path` atomically: one square per pair of
+/// modes, white (0) to black (1), with its value; modes labelled by frequency; `title` above.
+pub fn mac_svg(path: &Path, shapes: &super::ModalShapes, title: &str) -> Result<(), ReportError> {
+    use std::fmt::Write;
+    let n = shapes.modes.len().max(1);
+    let cell = (480 / n).clamp(24, 80);
+    let (left, top) = (110usize, 70usize);
+    let (w, h) = (left + n * cell + 30, top + n * cell + 90);
+    let mut s = String::new();
+    let esc = |t: &str| {
+        t.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    };
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="28" font-size="17" text-anchor="middle">autoMAC, {}</text>"#,
+        w / 2,
+        esc(title)
+    );
+    for (a, row) in shapes.auto_mac.iter().enumerate() {
+        for (b, &v) in row.iter().enumerate() {
+            let g = (255.0 * (1.0 - v.clamp(0.0, 1.0))).round() as u8;
+            let (x, y) = (left + b * cell, top + a * cell);
+            let _ = writeln!(
+                s,
+                r#"<rect x="{x}" y="{y}" width="{cell}" height="{cell}" fill="rgb({g},{g},{g})" stroke="grey" stroke-width="0.5"/>"#
+            );
+            let fg = if v > 0.5 { "white" } else { "black" };
+            let _ = writeln!(
+                s,
+                r#"<text x="{}" y="{}" font-size="{}" text-anchor="middle" fill="{fg}">{v:.2}</text>"#,
+                x + cell / 2,
+                y + cell / 2 + 4,
+                (cell / 4).clamp(8, 14)
+            );
+        }
+    }
+    for (k, m) in shapes.modes.iter().enumerate() {
+        let c = k * cell + cell / 2;
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" font-size="12" text-anchor="end">{:.1} Hz</text>"#,
+            left - 6,
+            top + c + 4,
+            m.freq_hz
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" font-size="12" text-anchor="end" transform="rotate(-45 {} {})">{:.1} Hz</text>"#,
+            left + c,
+            top + n * cell + 14,
+            left + c,
+            top + n * cell + 14,
+            m.freq_hz
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" font-size="12" text-anchor="middle">MAC = |φₐᴴφ_b|² / (φₐᴴφₐ · φ_bᴴφ_b) over {} DOFs</text>"#,
+        w / 2,
+        h - 10,
+        shapes.dofs.len()
+    );
+    s.push_str("</svg>\n");
+    write_atomic(path, s.as_bytes())
 }

@@ -56,6 +56,30 @@ pub struct Dof {
 }
 
 impl Dof {
+    /// Parse a name written by [`Dof::name`] (`3+z`, `12-ry`, `7`).
+    #[must_use]
+    pub fn parse(name: &str) -> Option<Self> {
+        let k = name.find(['+', '-']).unwrap_or(name.len());
+        let node: i64 = name[..k].parse().ok()?;
+        if k == name.len() {
+            return Some(Self { node, dir: 0 });
+        }
+        let sign = if name[k..].starts_with('-') { -1 } else { 1 };
+        let axis = match &name[k + 1..] {
+            "x" => 1,
+            "y" => 2,
+            "z" => 3,
+            "rx" => 4,
+            "ry" => 5,
+            "rz" => 6,
+            _ => return None,
+        };
+        Some(Self {
+            node,
+            dir: sign * axis,
+        })
+    }
+
     /// The DOF as text: node, sign and axis, e.g. `3+z`, `12-ry`, or the node alone for a
     /// scalar (direction 0).
     #[must_use]
