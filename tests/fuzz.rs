@@ -630,3 +630,111 @@ fn fuzz_cli_black_box() {
         t0.elapsed().as_secs_f64()
     );
 }
+
+/// One mutation of a UFF file: a blank-separated field of a line replaced by an interesting
+/// value, a line deleted, duplicated or swapped, the bytes truncated or a byte changed (which
+/// also hits 58b binary data).
+fn mutate_uff(rng: &mut Rng, bytes: &[u8]) -> Vec<u8> {
+    if rng.below(4) == 0 {
+        let mut b = bytes.to_vec();
+        match rng.below(3) {
+            0 => b.truncate(rng.below(b.len())),
+            1 => {
+                let k = rng.below(b.len());
+                b[k] = (rng.next() & 0xff) as u8;
+            }
+            _ => {
+                let k = rng.below(b.len());
+                b.insert(k, b"-1\n "[rng.below(4)]);
+            }
+        }
+        return b;
+    }
+    let text = String::from_utf8_lossy(bytes).into_owned();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let k = rng.below(lines.len());
+    match rng.below(6) {
+        0..=2 => {
+            let mut f: Vec<String> = lines[k].split_whitespace().map(str::to_string).collect();
+            if !f.is_empty() {
+                let j = rng.below(f.len());
+                f[j] = interesting(rng, &f[j]).replace('\n', "");
+                lines[k] = format!("  {}", f.join("  "));
+            }
+        }
+        3 => {
+            lines.remove(k);
+        }
+        4 => {
+            let l = lines[k].clone();
+            lines.insert(rng.below(lines.len()), l);
+        }
+        _ => {
+            let j = rng.below(lines.len());
+            lines.swap(k, j);
+        }
+    }
+    (lines.join("\n") + "\n").into_bytes()
+}
+
+#[test]
+fn fuzz_uff58_reader_and_identification() {
+    let t0 = Instant::now();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/uff");
+    let files: Vec<Vec<u8>> = ["synthetic_2dof_ascii.uff", "synthetic_2dof_bin.uff"]
+        .iter()
+        .map(|f| std::fs::read(root.join(f)).unwrap())
+        .collect();
+    let n = cases(300);
+    let mut accepted = 0;
+    for seed in 0..n as u64 {
+        let mut rng = Rng(seed * 7919 + 11);
+        let mut m = files[seed as usize % 2].clone();
+        for _ in 0..1 + rng.below(2) {
+            m = mutate_uff(&mut rng, &m);
+        }
+        let what = format!("UFF seed {seed}");
+        let w2 = what.clone();
+        let ok = bounded(&what, Duration::from_secs(30), move || {
+            let recs = match feeddrive::uff::parse_uff58(&m, Path::new("fuzz.uff")) {
+                Ok(r) => r,
+                Err(e) => {
+                    let s = e.to_string();
+                    assert!(s.contains("fuzz.uff") && s.contains("line"), "{w2}: {s}");
+                    assert!(s.len() < 1000, "{w2}: {}", short(&s));
+                    return false;
+                }
+            };
+            for r in &recs {
+                assert!(
+                    r.x.iter().all(|v| v.is_finite())
+                        && r.y.iter().all(|z| z.re.is_finite() && z.im.is_finite()),
+                    "{w2}: non-finite values accepted"
+                );
+            }
+            let map = identify::ChannelMap::default();
+            if let Ok(u) = identify::frfs_from_uff(&recs, None, &map, "fuzz.uff") {
+                let opts = IdentifyOptions {
+                    max_order: 8,
+                    ..Default::default()
+                };
+                if let Ok(r) = identify::identify_position(&u.data, &opts) {
+                    for md in &r.modes {
+                        assert!(
+                            md.freq_hz.is_finite() && md.damping_ratio.is_finite(),
+                            "{w2}"
+                        );
+                    }
+                    let _ = identify::mode_shapes(&r, &u.data);
+                }
+            }
+            true
+        });
+        accepted += usize::from(ok);
+    }
+    eprintln!(
+        "fuzz_uff: {n} mutants, {accepted} read, {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    assert!(accepted > 0 && accepted < n, "{accepted} of {n} read");
+}

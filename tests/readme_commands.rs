@@ -2,7 +2,7 @@
 //!
 //! The test reads the README's `sh` blocks, one command per line (`\` continues a line, `#`
 //! after two spaces starts a comment), and runs them in order in a scratch directory that holds
-//! the repository's `urdf/`, `meshes/` and `data/` (the commands' relative paths work as from the
+//! the repository's `urdf/`, `meshes/`, `data/` and `tests/data/` (the commands' relative paths work as from the
 //! repository's root; what they write under `out/` stays there):
 //!
 //! * `cargo run --release -- ARGS` runs this build's `feeddrive ARGS` (the arguments exactly as
@@ -170,7 +170,7 @@ fn scratch(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("feeddrive_{tag}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    for sub in ["urdf", "meshes", "data"] {
+    for sub in ["urdf", "meshes", "data", "tests/data"] {
         copy_dir(&root().join(sub), &dir.join(sub));
     }
     dir

@@ -79,8 +79,28 @@ fn read_measured(path: &Path, a: &Args) -> Result<Measured> {
         .as_deref()
         .map(identify::FrfType::parse)
         .transpose()?;
-    let bytes = std::fs::read(path).with_context(|| format!("--measured {}", path.display()))?;
-    if crate::uff::looks_like_uff(&bytes) {
+    // sniff the head of a regular file; anything else goes to the CSV reader's checks
+    let head = match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => {
+            use std::io::Read;
+            let mut h = Vec::new();
+            std::fs::File::open(path)
+                .and_then(|f| f.take(4096).read_to_end(&mut h))
+                .with_context(|| format!("--measured {}", path.display()))?;
+            Some((h, m.len()))
+        }
+        _ => None,
+    };
+    if let Some((_, len)) = head.as_ref().filter(|(h, _)| crate::uff::looks_like_uff(h)) {
+        let max = crate::limits::MAX_MEASURED_FILE_BYTES;
+        if *len > max {
+            bail!(
+                "--measured {}: {len} bytes; expected a universal file of at most {max} bytes (docs/limits.md)",
+                path.display()
+            );
+        }
+        let bytes =
+            std::fs::read(path).with_context(|| format!("--measured {}", path.display()))?;
         let recs = crate::uff::parse_uff58(&bytes, path)?;
         let map = match &a.channel_map {
             Some(m) => {

@@ -13,10 +13,84 @@ fn perr(path: &Path, e: impl std::fmt::Display) -> ReportError {
     }
 }
 
+/// Tolerances of the diagram's markers (analyst-grade, as in PolyMAX diagrams): a pole is
+/// drawn stable if the previous order has a pole within 0.5 % in frequency and 5 % in damping.
+/// The selection of modes has its own tolerances ([`super::IdentifyOptions`]).
+pub const DISPLAY_FREQ_TOL: f64 = 0.005;
+/// See [`DISPLAY_FREQ_TOL`].
+pub const DISPLAY_DAMPING_TOL: f64 = 0.05;
+
+/// The marker class of pole `k` of `poles`: against the nearest pole of the previous order
+/// present, by [`DISPLAY_FREQ_TOL`] and [`DISPLAY_DAMPING_TOL`].
+fn display_status(poles: &[super::DiagramPole], orders: &[usize], k: usize) -> PoleStatus {
+    let p = &poles[k];
+    let Some(prev) = orders.iter().copied().filter(|&o| o < p.order).max() else {
+        return PoleStatus::New;
+    };
+    let near = poles.iter().filter(|q| q.order == prev).min_by(|a, b| {
+        (a.freq_hz - p.freq_hz)
+            .abs()
+            .total_cmp(&(b.freq_hz - p.freq_hz).abs())
+    });
+    match near {
+        Some(q) if (q.freq_hz / p.freq_hz - 1.0).abs() < DISPLAY_FREQ_TOL => {
+            if (q.damping_ratio / p.damping_ratio - 1.0).abs() < DISPLAY_DAMPING_TOL {
+                PoleStatus::Stable
+            } else {
+                PoleStatus::StableFrequency
+            }
+        }
+        _ => PoleStatus::New,
+    }
+}
+
+/// The FRF overlay: the sum of `|H|` over the channels in dB, re 1 in the data's unit when
+/// every channel has the same kind of output and none is a drive channel, else of each
+/// channel's `|H|` over its rms (channels of different units). Returns the curve and the
+/// axis label.
+fn overlay(data: &PositionFrfs, f0: f64, f1: f64) -> (Vec<(f64, f64)>, String) {
+    let same = data
+        .channels
+        .iter()
+        .all(|c| !c.is_drive_channel() && c.output_order() == data.channels[0].output_order());
+    let mut sum: std::collections::BTreeMap<u64, (f64, f64)> = Default::default();
+    for c in &data.channels {
+        let rms = if same {
+            1.0
+        } else {
+            let n = c.h.len().max(1) as f64;
+            (c.h.iter().map(|z| z.norm_sqr()).sum::<f64>() / n)
+                .sqrt()
+                .max(1e-300)
+        };
+        for (f, z) in c.freq_hz.iter().zip(&c.h) {
+            if *f >= f0 && *f <= f1 {
+                let e = sum.entry(f.to_bits()).or_insert((*f, 0.0));
+                e.1 += z.norm() / rms;
+            }
+        }
+    }
+    let mut pts: Vec<(f64, f64)> = sum
+        .into_values()
+        .map(|(f, v)| (f, 20.0 * v.max(1e-300).log10()))
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let label = if same {
+        let unit = ["receptance", "mobility", "accelerance"]
+            [usize::from(data.channels[0].output_order().min(2))];
+        format!("sum of |H| [dB re 1, {unit}]")
+    } else {
+        "sum of |H|/rms(|H|) [dB]".to_string()
+    };
+    (pts, label)
+}
+
 /// Write the stabilisation diagram of `result` (identified from `data`) to `path`
-/// atomically: order on the left axis; green dots stable poles, blue stable in frequency
-/// only, grey crosses new poles; red lines the identified modes; grey curves the magnitude of
-/// each channel (log scale, normalised to the plot height).
+/// atomically: model order (integers) on the left axis, poles as in the literature (green
+/// filled circles stable in frequency and damping, blue open circles stable in frequency only,
+/// grey crosses unstable, by [`DISPLAY_FREQ_TOL`] / [`DISPLAY_DAMPING_TOL`]), red lines the
+/// identified modes, the sum of the channels' FRF magnitudes in dB on the right axis, the
+/// legend beside the plot and the title from the data ([`PositionModal::label`]).
 pub fn stabilisation_svg(
     path: &Path,
     result: &PositionModal,
@@ -24,85 +98,119 @@ pub fn stabilisation_svg(
 ) -> Result<(), ReportError> {
     let (f0, f1) = result.band_hz;
     let n_max = result.diagram.orders.iter().copied().max().unwrap_or(2) as f64;
+    let (frf, frf_label) = overlay(data, f0, f1);
+    let (lo, hi) = frf
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        ((lo / 10.0).floor() * 10.0, (hi / 10.0).ceil() * 10.0)
+    } else {
+        (-1.0, 1.0)
+    };
+    let green = RGBColor(44, 160, 44);
+    let blue = RGBColor(31, 119, 180);
+    let grey = RGBColor(140, 140, 140);
+    let poles = &result.diagram.poles;
+    let status: Vec<PoleStatus> = (0..poles.len())
+        .map(|k| display_status(poles, &result.diagram.orders, k))
+        .collect();
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (1000, 600)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (1100, 600)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| perr(path, e))?;
-        let mut ch = ChartBuilder::on(&root)
+        let (main, side) = root.split_horizontally(880);
+        let mut ch = ChartBuilder::on(&main)
             .caption(
                 format!("stabilisation diagram, {}", result.label),
-                ("sans-serif", 20),
+                ("sans-serif", 18),
             )
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(50)
+            .right_y_label_area_size(60)
             .build_cartesian_2d(f0..f1, 0.0..n_max + 2.0)
-            .map_err(|e| perr(path, e))?;
+            .map_err(|e| perr(path, e))?
+            .set_secondary_coord(f0..f1, lo..hi);
         ch.configure_mesh()
+            .disable_x_mesh()
+            .y_max_light_lines(0)
             .x_desc("frequency [Hz]")
             .y_desc("model order")
+            .x_label_formatter(&|v| crate::report::axes::tick_label(*v))
+            .y_label_formatter(&|v| format!("{:.0}", v))
             .draw()
             .map_err(|e| perr(path, e))?;
-        for c in &data.channels {
-            let pts: Vec<(f64, f64)> = c
-                .freq_hz
-                .iter()
-                .zip(&c.h)
-                .filter(|(f, _)| **f >= f0 && **f <= f1)
-                .map(|(f, z)| (*f, z.norm().max(1e-300).log10()))
-                .collect();
-            let (lo, hi) = pts
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                    (a.min(p.1), b.max(p.1))
-                });
-            if pts.is_empty() || hi <= lo {
-                continue;
-            }
-            let scaled = pts
-                .iter()
-                .map(|&(f, v)| (f, 1.0 + (v - lo) / (hi - lo) * n_max));
-            ch.draw_series(LineSeries::new(
-                scaled,
-                RGBColor(170, 170, 170).stroke_width(1),
-            ))
+        ch.configure_secondary_axes()
+            .y_desc(frf_label.as_str())
+            .y_label_formatter(&|v| format!("{:.0}", v))
+            .draw()
             .map_err(|e| perr(path, e))?;
-        }
+        ch.draw_secondary_series(LineSeries::new(
+            frf.iter().copied(),
+            RGBColor(90, 90, 90).stroke_width(1),
+        ))
+        .map_err(|e| perr(path, e))?;
         for m in &result.modes {
             ch.draw_series(LineSeries::new(
                 [(m.freq_hz, 0.0), (m.freq_hz, n_max + 2.0)],
-                RED.mix(0.6).stroke_width(1),
+                RED.mix(0.5).stroke_width(1),
             ))
             .map_err(|e| perr(path, e))?;
         }
-        let green = RGBColor(44, 160, 44);
-        let blue = RGBColor(31, 119, 180);
-        let grey = RGBColor(127, 127, 127);
         let sel = |s: PoleStatus| {
-            result
-                .diagram
-                .poles
+            poles
                 .iter()
-                .filter(move |p| p.status == s)
-                .map(|p| (p.freq_hz, p.order as f64))
+                .zip(&status)
+                .filter(move |(_, st)| **st == s)
+                .map(|(p, _)| (p.freq_hz, p.order as f64))
         };
-        ch.draw_series(sel(PoleStatus::New).map(|p| Cross::new(p, 3, grey.stroke_width(1))))
-            .map_err(|e| perr(path, e))?
-            .label("new pole")
-            .legend(move |(x, y)| Cross::new((x + 10, y), 3, grey.stroke_width(1)));
-        ch.draw_series(sel(PoleStatus::StableFrequency).map(|p| Circle::new(p, 3, blue)))
-            .map_err(|e| perr(path, e))?
-            .label("stable frequency")
-            .legend(move |(x, y)| Circle::new((x + 10, y), 3, blue));
-        ch.draw_series(sel(PoleStatus::Stable).map(|p| Circle::new(p, 3, green.filled())))
-            .map_err(|e| perr(path, e))?
-            .label("stable frequency and damping")
-            .legend(move |(x, y)| Circle::new((x + 10, y), 3, green.filled()));
-        ch.configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
+        ch.draw_series(sel(PoleStatus::New).map(|p| Cross::new(p, 2, grey.stroke_width(1))))
             .map_err(|e| perr(path, e))?;
+        ch.draw_series(sel(PoleStatus::StableFrequency).map(|p| Circle::new(p, 3, blue)))
+            .map_err(|e| perr(path, e))?;
+        ch.draw_series(sel(PoleStatus::Stable).map(|p| Circle::new(p, 3, green.filled())))
+            .map_err(|e| perr(path, e))?;
+        // legend beside the plot
+        let font = ("sans-serif", 13).into_font().color(&BLACK);
+        let rows: [(&str, u8); 5] = [
+            ("stable: Δf < 0.5 %, Δζ < 5 %", 0),
+            ("stable in frequency only", 1),
+            ("unstable (or new)", 2),
+            ("identified mode", 3),
+            ("FRF sum (right axis, dB)", 4),
+        ];
+        for (i, (label, kind)) in rows.iter().enumerate() {
+            let y = 70 + 22 * i as i32;
+            let r = match kind {
+                0 => side.draw(&Circle::new((16, y), 4, green.filled())),
+                1 => side.draw(&Circle::new((16, y), 4, blue)),
+                2 => side.draw(&Cross::new((16, y), 3, grey.stroke_width(1))),
+                3 => side.draw(&PathElement::new(
+                    vec![(6, y), (26, y)],
+                    RED.mix(0.5).stroke_width(2),
+                )),
+                _ => side.draw(&PathElement::new(
+                    vec![(6, y), (26, y)],
+                    RGBColor(90, 90, 90).stroke_width(1),
+                )),
+            };
+            r.map_err(|e| perr(path, e))?;
+            side.draw(&Text::new(label.to_string(), (34, y - 7), font.clone()))
+                .map_err(|e| perr(path, e))?;
+        }
+        side.draw(&Text::new(
+            format!(
+                "{} modes, orders {}–{}",
+                result.modes.len(),
+                result.diagram.orders.first().copied().unwrap_or(0),
+                n_max as usize
+            ),
+            (6, 70 + 22 * 6),
+            font.clone(),
+        ))
+        .map_err(|e| perr(path, e))?;
         root.present().map_err(|e| perr(path, e))?;
     }
     write_atomic(path, svg.as_bytes())

@@ -1,0 +1,264 @@
+//! Identification of UFF data of any structure (issue 14): mode shapes scaled to unit modal
+//! mass against a closed form, FRF types, and `feeddrive identify --measured file.uff` on the
+//! measured beam accelerances shipped from pyuff (`tests/data/uff/README.md`), against the
+//! peaks of the data and sdypy-EMA 0.31's LSCF/LSFD on the same file
+//! (`tools/crosscheck_uff_sdypy.py`, `docs/identify_vs_sdypy.md`).
+
+use feeddrive::identify::{self, ChannelMap, IdentifyOptions};
+use feeddrive::uff::{self, Dof, Uff58Record};
+use num_complex::Complex64;
+use std::f64::consts::TAU;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Mass-normalised real modes of a 2-DOF system: (f [Hz], ζ, φ at DOF 1, φ at DOF 2).
+const MODES: [(f64, f64, f64, f64); 2] = [(40.0, 0.01, 0.5, 0.3), (120.0, 0.02, 0.4, -0.6)];
+
+/// `H_ij(ω) = Σ φ_i φ_j / (ω_r² − ω² + 2iζ_r ω_r ω)`, times `(iω)^order`.
+fn h(i: usize, j: usize, f: f64, order: i32) -> Complex64 {
+    let w = TAU * f;
+    let r: Complex64 = MODES
+        .iter()
+        .map(|&(fr, z, a, b)| {
+            let phi = [a, b];
+            let wr = TAU * fr;
+            phi[i] * phi[j] / Complex64::new(wr * wr - w * w, 2.0 * z * wr * w)
+        })
+        .sum();
+    r * Complex64::new(0.0, w).powi(order)
+}
+
+fn records(order: i32, spec: i32) -> Vec<Uff58Record> {
+    let f: Vec<f64> = (20..=800).map(|k| k as f64 * 0.25).collect();
+    (0..2)
+        .map(|i| {
+            Uff58Record::frf(
+                Dof {
+                    node: i as i64 + 1,
+                    dir: 3,
+                },
+                Dof { node: 1, dir: 3 },
+                spec,
+                f.clone(),
+                f.iter().map(|&f| h(i, 0, f, order)).collect(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn shapes_are_unit_modal_mass_for_every_frf_type() {
+    for (order, spec) in [(0, 8), (1, 11), (2, 12)] {
+        // through the file format: binary UFF58 written and read back
+        let bytes = uff::uff58_bytes(&records(order, spec), true);
+        let recs = uff::parse_uff58(&bytes, Path::new("2dof.uff")).unwrap();
+        let u = identify::frfs_from_uff(&recs, None, &ChannelMap::default(), "2dof.uff").unwrap();
+        assert_eq!(u.types[0].order(), order as u8);
+        let opts = IdentifyOptions {
+            max_order: 16,
+            ..Default::default()
+        };
+        let r = identify::identify_position(&u.data, &opts).unwrap();
+        assert_eq!(r.modes.len(), 2, "order {order}: {:?}", r.modes);
+        assert_eq!(r.label, "measured structure");
+        let sh = identify::mode_shapes(&r, &u.data).unwrap();
+        assert_eq!(sh.dofs, vec!["1+z", "2+z"]);
+        assert_eq!(sh.fixed_dof, "1+z");
+        assert_eq!(sh.driving_point, Some(0));
+        assert!(sh.roving_responses);
+        for (k, &(f, z, a, b)) in MODES.iter().enumerate() {
+            let m = &sh.modes[k];
+            assert!((m.freq_hz / f - 1.0).abs() < 1e-7, "{order}: {}", m.freq_hz);
+            assert!(
+                (m.damping_ratio / z - 1.0).abs() < 1e-5,
+                "{order}: {}",
+                m.damping_ratio
+            );
+            let phi = sh.shape(k);
+            // the driving point's square root fixes the sign only up to ±
+            let sign = phi[0].re.signum();
+            for (got, want) in phi.iter().zip([a, b]) {
+                // LSFD's residues of noise-free data: 1e-6 (mode 1) to 1e-3 (mode 2, near the
+                // band's upper residual); a wrong scaling would be off by ζ-free factors
+                let e = (got * sign - want).norm();
+                assert!(
+                    e < 2e-3 * want.abs(),
+                    "order {order} mode {k}: {got} vs {want}"
+                );
+            }
+            assert!(m.mpc > 1.0 - 1e-9 && m.mpd_deg < 1e-3, "{}", m.mpc);
+        }
+        // orthogonal shapes with these components: MAC(1,2) = (0.2-0.18)²/(0.34·0.52)
+        let want = (0.5f64 * 0.4 - 0.3 * 0.6).powi(2) / (0.34 * 0.52);
+        assert!(
+            (sh.auto_mac[0][1] - want).abs() < 1e-6,
+            "{}",
+            sh.auto_mac[0][1]
+        );
+        assert!((sh.auto_mac[1][1] - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn frf_type_option_overrides_and_unknown_type_is_an_error() {
+    let recs = records(0, 0);
+    let e = identify::frfs_from_uff(&recs, None, &ChannelMap::default(), "x.uff").unwrap_err();
+    let s = e.to_string();
+    assert!(
+        s.contains("x.uff") && s.contains("record 1") && s.contains("--frf-type"),
+        "{s}"
+    );
+    let u = identify::frfs_from_uff(
+        &recs,
+        Some(identify::FrfType::Receptance),
+        &ChannelMap::default(),
+        "x.uff",
+    )
+    .unwrap();
+    assert_eq!(u.data.channels[1].output, "2+z.disp");
+    let map = ChannelMap::parse(
+        "dof,input,output\n1+z,table.force.x,table.disp.x\n",
+        "map.csv",
+    )
+    .unwrap();
+    let u =
+        identify::frfs_from_uff(&recs, Some(identify::FrfType::Receptance), &map, "x.uff").unwrap();
+    assert_eq!(u.data.channels[0].name(), "table.force.x→table.disp.x");
+    assert_eq!(u.data.channels[1].name(), "table.force.x→2+z.disp");
+    assert!(ChannelMap::parse("1+z,a\n", "m.csv").is_err());
+}
+
+fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_feeddrive"))
+}
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/uff")
+        .join(name)
+}
+
+/// sdypy-EMA 0.31.0 on `beam_accelerance_bin.uff` (10–1000 Hz, order 60, poles picked at
+/// 51.5, 142, 279, 460, 687, 958 Hz, f_window 4): natural frequencies [Hz] and damping [%], a
+/// documented run of `tools/crosscheck_uff_sdypy.py`.
+const SDYPY: [(f64, f64); 6] = [
+    (51.517, 0.0573),
+    (142.176, 0.0366),
+    (278.663, 0.0192),
+    (460.395, 0.0188),
+    (687.166, 0.0165),
+    (958.533, 0.0147),
+];
+
+#[test]
+fn cli_identifies_the_measured_beam_from_pyuff_files_without_conversion() {
+    let dir = std::env::temp_dir().join(format!("feeddrive_beam_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut tables = Vec::new();
+    for (k, file) in ["beam_accelerance_bin.uff", "beam_accelerance_ascii.uff"]
+        .iter()
+        .enumerate()
+    {
+        let out = dir.join(k.to_string());
+        let o = Command::new(bin())
+            .args(["identify", "--measured"])
+            .arg(data(file))
+            .args([
+                "--from-hz",
+                "10",
+                "--max-order",
+                "60",
+                "--damping-tol",
+                "0.5",
+                "--poles",
+                "51.5,142,279,460,687,958",
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{stderr}");
+        assert!(
+            stderr.contains("3 lines at or below 0 Hz left out"),
+            "{stderr}"
+        );
+        assert!(
+            stdout.contains(&format!("{file} (3 FRFs, accel)")),
+            "{stdout}"
+        );
+        assert!(!stdout.contains("table at"), "{stdout}");
+        let rows = std::fs::read_to_string(out.join("modal_table.csv")).unwrap();
+        let modes: Vec<(f64, f64)> = rows
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (f[2].parse().unwrap(), f[3].parse().unwrap())
+            })
+            .collect();
+        assert_eq!(modes.len(), 6, "{rows}");
+        // the peaks of the data (1 Hz lines) and sdypy-EMA on the same file
+        for ((f, z), (fs, zs)) in modes.iter().zip(SDYPY) {
+            assert!((f - fs).abs() < 0.02, "{f} vs sdypy {fs}");
+            assert!((f - f.round()).abs() < 0.6, "{f}: not at a peak line");
+            // under-resolved modes (half-power bandwidth < 0.3 line): damping within a third
+            assert!(
+                (z * 100.0 / zs - 1.0).abs() < 0.35,
+                "{f}: ζ {} vs sdypy {zs} %",
+                z * 100.0
+            );
+        }
+        for f in [
+            "identify.json",
+            "stabilisation.svg",
+            "mode_shapes.csv",
+            "mode_shapes.json",
+            "mac.csv",
+            "mac.svg",
+            "modes.uff",
+        ] {
+            assert!(out.join(f).is_file(), "{f} missing");
+        }
+        let shapes = std::fs::read_to_string(out.join("mode_shapes.csv")).unwrap();
+        assert_eq!(shapes.lines().count(), 1 + 6 * 3);
+        let mac = std::fs::read_to_string(out.join("mac.csv")).unwrap();
+        assert_eq!(mac.lines().count(), 7);
+        tables.push((modes, shapes));
+    }
+    // the ASCII file holds pyuff's 12 digits of the binary file's doubles
+    for (a, b) in tables[0].0.iter().zip(&tables[1].0) {
+        assert!(
+            (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-8,
+            "{a:?} {b:?}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn cli_bad_uff_names_file_data_set_and_line() {
+    let dir = std::env::temp_dir().join(format!("feeddrive_baduff_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(data("synthetic_2dof_ascii.uff")).unwrap();
+    let p = dir.join("bad.uff");
+    std::fs::write(&p, text.replacen("1.97327186569e-07", "1.9732718656x", 1)).unwrap();
+    let o = Command::new(bin())
+        .args(["identify", "--measured"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("bad.uff") && e.contains("data set #1") && e.contains("line 17"),
+        "{e}"
+    );
+    assert!(
+        e.contains("1.9732718656x") && e.contains("expected a real number"),
+        "{e}"
+    );
+    assert!(!e.contains("panicked"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
