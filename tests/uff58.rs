@@ -270,3 +270,87 @@ fn bad_files_name_data_set_record_line_value_and_expectation() {
         }
     }
 }
+
+#[test]
+fn feeddrive_uff55_modes_read_by_pyuff() {
+    let Some(py) = python() else {
+        eprintln!("skipped: no Python with pyuff (set FEEDDRIVE_PYTHON)");
+        return;
+    };
+    let modes = vec![
+        uff::Uff55Mode {
+            number: 1,
+            pole: Complex64::new(-2.5, 314.0),
+            shape: vec![
+                (
+                    1,
+                    [
+                        Complex64::new(0.0, 0.0),
+                        Complex64::new(0.0, 0.0),
+                        Complex64::new(0.25, -0.01),
+                    ],
+                ),
+                (
+                    7,
+                    [
+                        Complex64::new(0.5, 0.0),
+                        Complex64::new(-1.5e-3, 2e-4),
+                        Complex64::new(-0.75, 0.02),
+                    ],
+                ),
+            ],
+        },
+        uff::Uff55Mode {
+            number: 2,
+            pole: Complex64::new(-8.0, 1200.0),
+            shape: vec![
+                (1, [Complex64::new(1.0, 0.0); 3]),
+                (7, [Complex64::new(-1.0, 0.5); 3]),
+            ],
+        },
+    ];
+    let path = std::env::temp_dir().join(format!("feeddrive_uff55_{}.uff", std::process::id()));
+    std::fs::write(&path, uff::uff55_bytes(&modes, "test")).unwrap();
+    let script = "import sys, pyuff\n\
+        for d in pyuff.UFF(sys.argv[1]).read_sets():\n\
+        \x20   print(d['type'], d['analysis_type'], d['mode_n'], repr(float(d['eig'].real)), repr(float(d['eig'].imag)))\n\
+        \x20   for n, a, b, c in zip(d['node_nums'], d['r1'], d['r2'], d['r3']):\n\
+        \x20       print(int(n), *[repr(float(v)) for z in (a, b, c) for v in (z.real, z.imag)])\n";
+    let out = std::process::Command::new(&py)
+        .args(["-c", script, path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    for m in &modes {
+        let head: Vec<f64> = lines
+            .next()
+            .unwrap()
+            .split_whitespace()
+            .map(|t| t.parse().unwrap())
+            .collect();
+        assert_eq!(&head[..3], &[55.0, 3.0, m.number as f64]);
+        assert!((head[3] - m.pole.re).abs() < 1e-5 * m.pole.norm());
+        assert!((head[4] / m.pole.im - 1.0).abs() < 1e-5);
+        for (node, v) in &m.shape {
+            let got: Vec<f64> = lines
+                .next()
+                .unwrap()
+                .split_whitespace()
+                .map(|t| t.parse().unwrap())
+                .collect();
+            assert_eq!(got[0] as i64, *node);
+            for (k, z) in v.iter().enumerate() {
+                // E13.5: six significant digits
+                assert!((got[1 + 2 * k] - z.re).abs() <= 5e-6 * z.re.abs().max(1e-300) + 1e-300);
+                assert!((got[2 + 2 * k] - z.im).abs() <= 5e-6 * z.im.abs().max(1e-300) + 1e-300);
+            }
+        }
+    }
+    std::fs::remove_file(&path).ok();
+}

@@ -28,6 +28,13 @@
 //! with 100× visibility differences), 50 seeds: 96.4 % of the modes ≥ 4× the floor found,
 //! 0.06 spurious per draw (`docs/identify_vs_sdypy.md`, next to sdypy-EMA).
 //!
+//! After the identification (issue 14): [`mode_shapes`] gives complex shapes per measured DOF
+//! (unit modal mass from a driving point), [`mac`], autoMAC, [`mpc`] and [`mpd_deg`];
+//! [`keep_nearest_modes`] keeps the modes nearest given frequencies;
+//! [`correct_exponential_window`] removes an impact window's damping. Data of any structure
+//! come from UFF 58 files ([`crate::uff`]) through [`frfs_from_uff`], the FRF type from the
+//! file or [`FrfType`].
+//!
 //! [`group_frf_rows`] turns the rows of the FRF CSV (`report::read_frf_csv`) into
 //! [`PositionFrfs`]; [`identify_position`] identifies one of them; [`stabilisation_svg`]
 //! draws its diagram; [`modal_table_csv`] writes the modes as a modal table.
@@ -89,7 +96,7 @@ pub(crate) use modal_table::modal_table_from_text;
 pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, ModalTableRow};
 pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use options::{IdentifyOptions, Weighting};
-pub use plot::{mac_svg, stabilisation_svg};
+pub use plot::{mac_svg, stabilisation_svg, DISPLAY_DAMPING_TOL, DISPLAY_FREQ_TOL};
 pub use select::{correct_exponential_window, keep_nearest_modes};
 pub use shapes::{mac, mode_shapes, mpc, mpd_deg, shapes_table, ModalShapes, ModeShape};
 pub use stabilisation::{DiagramPole, PoleStatus, StabilisationDiagram};

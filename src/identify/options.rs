@@ -34,7 +34,8 @@ pub struct IdentifyOptions {
     /// A pole is stable if its frequency changed by less than this (relative) since the
     /// previous order (default: 0.01).
     pub freq_tol: f64,
-    /// … and its damping ratio by less than this (relative) (default: 0.05).
+    /// … and its damping ratio by less than this (relative) (default: 0.2; the stabilisation
+    /// diagram's markers use 0.5 % and 5 %: [`super::DISPLAY_FREQ_TOL`]).
     pub damping_tol: f64,
     /// Largest physical damping ratio (default: 0.2).
     pub max_damping: f64,
