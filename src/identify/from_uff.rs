@@ -171,6 +171,32 @@ pub fn frfs_from_uff(
                         expected: "one FRF record per reference and response DOF".into(),
                     });
                 }
+                let max = crate::limits::MAX_FRF_MAGNITUDE;
+                if let Some(j) =
+                    r.y.iter()
+                        .position(|z| z.re.abs() > max || z.im.abs() > max)
+                {
+                    return Err(IdentifyError::InvalidOption {
+                        name: "measured",
+                        value: format!(
+                            "{file}: function record {}, point {}: {}",
+                            k + 1,
+                            j + 1,
+                            r.y[j]
+                        ),
+                        expected: format!("FRF values of magnitude ≤ {max:e} (docs/limits.md)"),
+                    });
+                }
+                if r.x.len() > crate::limits::MAX_FRF_LINES {
+                    return Err(IdentifyError::InvalidOption {
+                        name: "measured",
+                        value: format!("{file}: function record {}: {} lines", k + 1, r.x.len()),
+                        expected: format!(
+                            "at most {} lines per FRF (docs/limits.md)",
+                            crate::limits::MAX_FRF_LINES
+                        ),
+                    });
+                }
                 let (mut f, mut h) = (Vec::new(), Vec::new());
                 for (&x, &y) in r.x.iter().zip(&r.y) {
                     if x > 0.0 {
