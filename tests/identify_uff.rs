@@ -126,6 +126,15 @@ fn frf_type_option_overrides_and_unknown_type_is_an_error() {
     assert_eq!(u.data.channels[0].name(), "table.force.x→table.disp.x");
     assert_eq!(u.data.channels[1].name(), "table.force.x→2+z.disp");
     assert!(ChannelMap::parse("1+z,a\n", "m.csv").is_err());
+    // a map to a drive channel of another quantity than the file's
+    let map = ChannelMap::parse("2+z,,table.accel.x\n", "map.csv").unwrap();
+    let e = identify::frfs_from_uff(&recs, Some(identify::FrfType::Receptance), &map, "x.uff")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("table.accel.x") && e.contains("receptance"),
+        "{e}"
+    );
 }
 
 fn bin() -> PathBuf {

@@ -157,6 +157,20 @@ pub fn frfs_from_uff(
                         expected: "ordinate 8, 11 or 12 (displacement, velocity, acceleration), or --frf-type".into(),
                     })?;
                 let (input, output) = names(r, Some(t));
+                if let Ok(c) = crate::linear::Channel::parse(&output) {
+                    if c.order() != t.order() {
+                        return Err(IdentifyError::InvalidOption {
+                            name: "channel_map",
+                            value: format!(
+                                "{file}: function record {}: response {} mapped to {output}, but the FRF is a {}",
+                                k + 1,
+                                r.response.name(),
+                                ["receptance", "mobility", "accelerance"][usize::from(t.order())]
+                            ),
+                            expected: "a channel of the FRF's quantity (disp, vel or accel)".into(),
+                        });
+                    }
+                }
                 if let Some(c) = channels
                     .iter()
                     .find(|c| c.input == input && c.output == output)
