@@ -237,6 +237,14 @@ fn bad_files_name_data_set_record_line_value_and_expectation() {
         e.contains("line 17") && e.contains("1.97327x86569e-07") && e.contains("real number"),
         "{e}"
     );
+    // fixed-width values with no blank between them are split at the sign
+    let glued = text.replacen(
+        "   1.90063658828e-07   1.23155064243e-06",
+        "  1.90063658828e-07-1.23155064243e-006",
+        1,
+    );
+    let r = uff::parse_uff58(glued.as_bytes(), Path::new("glued.uff")).unwrap();
+    assert!((r[0].y[0] - Complex64::new(1.90063658828e-7, -1.23155064243e-6)).norm() < 1e-18);
     // unknown ordinate type
     let e = err_of(
         text.replacen("         6       391", "         7       391", 1)

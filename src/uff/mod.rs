@@ -15,7 +15,8 @@
 //! | 8–11 | abscissa, ordinate (numerator), ordinate denominator, z axis: specific data type (8 displacement, 11 velocity, 12 acceleration, 13 excitation force, 18 frequency, …), length/force/temperature unit exponents, label, unit label |
 //! | 12 | the values: `y` (even spacing) or `x, y` pairs (uneven), complex `y` as `re, im` |
 //!
-//! ASCII values are read as whitespace-separated numbers (a Fortran `D` exponent is accepted).
+//! ASCII values are read as whitespace-separated numbers (a Fortran `D` exponent is accepted;
+//! fields with no blank between them are split at the sign).
 //! In 58b the identifier line gives the byte order (1 little, 2 big endian), the floating-point
 //! format (2 IEEE 754, the only one read), the number of ASCII lines (11) and of bytes; the values
 //! follow the eleventh line in the order of the ASCII record, all of the ordinate's precision

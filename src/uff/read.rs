@@ -132,6 +132,23 @@ fn parse_real(
     Ok(v)
 }
 
+/// A blank-separated token split where a sign follows a digit or a point: fixed-width Fortran
+/// fields with no blank between them (`1.23456E-100-2.5E+00`: a three-digit exponent fills the
+/// width of `E13.5`).
+fn split_glued(tok: &str) -> Vec<&str> {
+    let b = tok.as_bytes();
+    let mut out = Vec::new();
+    let mut start = 0;
+    for k in 1..b.len() {
+        if (b[k] == b'-' || b[k] == b'+') && (b[k - 1].is_ascii_digit() || b[k - 1] == b'.') {
+            out.push(&tok[start..k]);
+            start = k;
+        }
+    }
+    out.push(&tok[start..]);
+    out
+}
+
 /// Record 6, fixed columns `I5,I10,I5,I10,1X,A10,I10,I4,1X,A10,I10,I4`; a line that does not
 /// parse that way but holds ten blank-separated fields is read by fields.
 #[allow(clippy::type_complexity)]
@@ -548,7 +565,7 @@ fn dataset58(
                     break;
                 }
                 let s = String::from_utf8_lossy(l);
-                for tok in s.split_whitespace() {
+                for tok in s.split_whitespace().flat_map(split_glued) {
                     if v.len() == count {
                         return Err(ctx.err(
                             12,
