@@ -37,6 +37,10 @@ if [[ $run == 1 ]]; then
     "$fd" synth --hide payload-mass=5 --out "$dir/measured.csv"
     "$fd" diagnose --measured "$dir/measured.csv" --out "$dir/diagnosis"
     "$fd" identify --measured "$dir/frf.csv" --from-hz 200 --to-hz 1100 --out "$dir/identify" >/dev/null
+    # docs/img/beam_stabilisation.png and docs/img/beam_mac.png are these two, rendered
+    # (rsvg-convert -w 1100 for the diagram)
+    "$fd" identify --measured tests/data/uff/beam_accelerance_bin.uff --from-hz 10 --max-order 60 \
+        --damping-tol 0.5 --poles 51.5,142,279,460,687,958 --out "$dir/beam" >/dev/null
     for ex in examples/*.rs; do
         name="$(basename "$ex" .rs)"
         echo "example $name"
