@@ -293,6 +293,13 @@ pub fn run(a: Args) -> Result<()> {
             identify::keep_nearest_modes(r, &a.poles);
         }
     }
+    if results.iter().any(|r| r.modes.is_empty()) {
+        note(
+            "hint: no mode passed the stabilisation somewhere; on lightly damped peaks only a \
+             line or two wide, raise --max-order (e.g. 60) and --damping-tol (e.g. 0.5) and keep \
+             the modes you expect with --poles (docs/identify_vs_sdypy.md, the measured beam)",
+        );
+    }
     let table_rows = identify::modal_table_rows(&results);
     if let Some(r) = table_rows
         .iter()
