@@ -28,6 +28,13 @@
 //! with 100× visibility differences), 50 seeds: 96.4 % of the modes ≥ 4× the floor found,
 //! 0.06 spurious per draw (`docs/identify_vs_sdypy.md`, next to sdypy-EMA).
 //!
+//! After the identification (issue 14): [`mode_shapes`] gives complex shapes per measured DOF
+//! (unit modal mass from a driving point), [`mac`], autoMAC, [`mpc`] and [`mpd_deg`];
+//! [`keep_nearest_modes`] keeps the modes nearest given frequencies;
+//! [`correct_exponential_window`] removes an impact window's damping. Data of any structure
+//! come from UFF 58 files ([`crate::uff`]) through [`frfs_from_uff`], the FRF type from the
+//! file or [`FrfType`].
+//!
 //! [`group_frf_rows`] turns the rows of the FRF CSV (`report::read_frf_csv`) into
 //! [`PositionFrfs`]; [`identify_position`] identifies one of them; [`stabilisation_svg`]
 //! draws its diagram; [`modal_table_csv`] writes the modes as a modal table.
@@ -63,6 +70,7 @@ mod augment;
 mod crosscheck;
 mod error;
 mod frf_set;
+mod from_uff;
 mod lscf;
 mod lsfd;
 mod modal;
@@ -72,12 +80,15 @@ mod options;
 mod plot;
 #[doc(hidden)]
 pub mod realistic;
+mod select;
+mod shapes;
 mod stabilisation;
 mod subband;
 
 pub use crosscheck::{DampingCheck, RealPartExtrema};
 pub use error::IdentifyError;
 pub use frf_set::{group_frf_rows, FrfChannel, PositionFrfs};
+pub use from_uff::{frfs_from_uff, ChannelMap, FrfType, UffFrfs};
 pub use modal::{
     identify_position, ChannelFit, ChannelParticipation, IdentifiedMode, PositionModal,
 };
@@ -86,7 +97,9 @@ pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, Modal
 pub(crate) use noise::median;
 pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use options::{IdentifyOptions, Weighting};
-pub use plot::stabilisation_svg;
+pub use plot::{mac_svg, stabilisation_svg, DISPLAY_DAMPING_TOL, DISPLAY_FREQ_TOL};
+pub use select::{correct_exponential_window, keep_nearest_modes};
+pub use shapes::{mac, mode_shapes, mpc, mpd_deg, shapes_table, ModalShapes, ModeShape};
 pub use stabilisation::{DiagramPole, PoleStatus, StabilisationDiagram};
 
 /// Group `rows` by position and identify every position.
@@ -112,8 +125,8 @@ pub fn modal_results_table(results: &[PositionModal]) -> String {
     for p in results {
         let _ = writeln!(
             s,
-            "\ntable at {:.1} mm, band {:.1}-{:.1} Hz, {} modes",
-            p.position_m * 1e3,
+            "\n{}, band {:.1}-{:.1} Hz, {} modes",
+            p.label,
             p.band_hz.0,
             p.band_hz.1,
             p.modes.len()
