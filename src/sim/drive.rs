@@ -29,10 +29,13 @@ pub struct SimOptions {
     /// How far the nut centre may go beyond the ends of the travel (vibration at an end)
     /// before the run ends with an error \[m\] (default: 0.1 mm).
     pub travel_margin: f64,
-    /// Gravity in the caller's world [m/s²] (default: 9.81 along −z). The drive's deflections
-    /// are taken from the static equilibrium under the weight of its modelled masses (payload
-    /// included), so gravity enters only through [`SimOptions::compensate_payload`]; a body
-    /// resting on the table brings its weight through the contact feedback.
+    /// Gravity in the caller's world [m/s²] (default: 9.81 along −z). Its component along the
+    /// screw axis loads the moving parts (table with payload, screw) with their weight along
+    /// the axis, which the motor must hold ([`FeedDrive::gravity_along_axis`],
+    /// [`crate::sim`] § Gravity); across the axis the deflections are taken from the static
+    /// equilibrium under the weight of the modelled masses. It also enters the contact feedback
+    /// through [`SimOptions::compensate_payload`]; a body resting on the table brings its
+    /// weight through the contact feedback.
     pub gravity: Vector3<f64>,
     /// The model's payload (`payload-mass`) is the body (or bodies) of the caller's world
     /// resting on the table (default: false). Its rigid inertia is then already integrated by
@@ -264,6 +267,8 @@ pub struct FeedDrive {
     pub(super) rigid: RigidVectors,
     /// Base acceleration in the drive frame [m/s²] (reached at the end of the next step).
     pub(super) base_accel: Vector3<f64>,
+    /// Gravity along the screw axis in the drive frame [m/s²] ([`super::gravity`]).
+    pub(super) gravity_axial: f64,
     /// Table loads from the caller (drive frame, about the nut centre: `table.force.*`,
     /// `table.torque.*`), reached at the end of the next step.
     pub(super) table_load: Vector6<f64>,
@@ -406,6 +411,7 @@ impl FeedDrive {
             opts: opts.clone(),
             rigid,
             base_accel: Vector3::zeros(),
+            gravity_axial: 0.0,
             table_load: Vector6::zeros(),
             contact_load: Vector6::zeros(),
             motor_angle: 0.0,
@@ -426,6 +432,7 @@ impl FeedDrive {
         d.force_floor = 1e-9 * d.sys.k.diagonal().amax();
         d.step_matrices();
         d.update_physical();
+        d.update_gravity();
         Ok(d)
     }
 
@@ -510,7 +517,8 @@ impl FeedDrive {
     }
 
     /// The load vector at the end of the coming step into `f`: input channels, table loads
-    /// (caller's and contacts'), and the base acceleration's inertial load `−Tᵀ M r a_base`.
+    /// (caller's and contacts'), and the base acceleration's inertial load with the weight
+    /// along the axis, `−Tᵀ M r (a_base − g_x x̂)` ([`super::gravity`]).
     fn load_into(&self, f: &mut DVector<f64>) {
         f.fill(0.0);
         for inp in self.inputs.values() {
@@ -527,12 +535,13 @@ impl FeedDrive {
                 1.0,
             );
         }
-        if self.base_accel != Vector3::zeros() {
+        let a_eff = self.effective_base_acceleration();
+        if a_eff != Vector3::zeros() {
             gemv_slices(
                 f.as_mut_slice(),
                 -1.0,
                 &self.rigid.mr_trans,
-                self.base_accel.as_slice(),
+                a_eff.as_slice(),
                 1.0,
             );
         }
@@ -1119,7 +1128,8 @@ impl FeedDrive {
 
     /// The load the drive exerts on its frame (bed) now, in the drive's axes, about the frame
     /// origin: from the momentum balance of the moving parts,
-    /// `F = −Rᵀ M (T q̈ + r a_base) + Rᵀ f_ext`, where `f_ext` holds the loads from outside the
+    /// `F = −Rᵀ M (T q̈ + r (a_base − g_x x̂)) + Rᵀ f_ext` (`g_x`: gravity along the axis,
+    /// [`FeedDrive::gravity_along_axis`]), where `f_ext` holds the loads from outside the
     /// drive (table and screw channels, table loads, contacts) but not the motor torque, whose
     /// reaction acts on the frame through the stator (it is subtracted). `R`: translations and
     /// rotations of the moving parts about the frame origin ([`crate::sim`] § Moving base).
@@ -1132,7 +1142,7 @@ impl FeedDrive {
             g[j] = mr6.column(j).dot(&self.a);
         }
         let m66 = self.rigid.m66(x);
-        g += m66.fixed_view::<6, 3>(0, 0) * self.base_accel;
+        g += m66.fixed_view::<6, 3>(0, 0) * self.effective_base_acceleration();
         let mut ext = Vector6::zeros();
         for inp in self.inputs.values() {
             if inp.ch.body == "motor" {

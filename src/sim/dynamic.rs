@@ -179,6 +179,7 @@ impl FeedDrive {
             true,
         );
         self.rapier = Some(link);
+        self.update_gravity();
         Ok(())
     }
 

@@ -138,6 +138,7 @@ impl FeedDrive {
             bodies[h].set_body_type(RigidBodyType::KinematicPositionBased, true);
         }
         self.rapier = Some(link);
+        self.update_gravity();
         self.sync_to_rapier(bodies);
         Ok(())
     }
@@ -235,6 +236,7 @@ impl FeedDrive {
             ));
         }
         l.base_pose = Some(m.pose);
+        self.update_gravity();
         let rot = self.frame().rotation;
         self.set_base_acceleration(rot.inverse() * m.acceleration)
     }

@@ -231,6 +231,17 @@
 //! the damping, 8.8·(20/400)² = 0.022 here). Every other path — the carrier's table moving the
 //! carried frame, the carried rigid mass on the carrier — is exact.
 //!
+//! # Gravity
+//!
+//! The drive's coordinates are deflections from the static equilibrium of its modelled masses
+//! across the axis (guideways and bearings carry that weight); along the axis there is no such
+//! equilibrium, so gravity's component along the screw, `g_x = (Rᵀ g)·x̂`
+//! ([`FeedDrive::gravity_along_axis`], from [`SimOptions::gravity`] and the frame's pose in the
+//! world, updated at attach and with a moving base), loads the moving parts with their weight
+//! along the axis, like a base acceleration `−g_x x̂`. A vertical axis holding still needs
+//! `m_t g p` ([`FeedDrive::holding_torque`]; `tests/sim_gravity.rs`). The dynamic coupling's
+//! bodies stay free of Rapier's gravity: the drive applies it.
+//!
 //! # FRF tests
 //!
 //! [`RandomTest`] runs a periodic-random modal test of the drive (the `sweep` example's
@@ -243,6 +254,7 @@ mod contact;
 mod drive;
 mod dynamic;
 mod embed;
+mod gravity;
 mod newmark;
 mod profile;
 mod random_test;

@@ -39,9 +39,11 @@ impl FeedDrive {
     }
 
     /// The load this drive puts on the body that carries it, in world coordinates about the
-    /// frame origin, without the inertial load of `rigid` under the base acceleration:
-    /// [`FeedDrive::base_reaction`] `+ (m a, m c × a)` (`m`, `c`: mass and centre of mass of
-    /// `rigid` in this drive's frame, `a`: the base acceleration). Pass the part of this drive
+    /// frame origin, without the inertial load of `rigid` under the base acceleration and
+    /// without its weight along this drive's axis (the carrier's model holds `rigid` and its
+    /// weight): [`FeedDrive::base_reaction`] `+ (m a, m c × a)` (`m`, `c`: mass and centre of
+    /// mass of `rigid` in this drive's frame, `a`: the base acceleration minus gravity along
+    /// the axis, `a_base − g_x x̂`). Pass the part of this drive
     /// that the carrier's model holds as payload, typically [`FeedDrive::rigid_mass`] taken
     /// when the payload was built; feed the result to the carrier with
     /// [`FeedDrive::set_table_load`]. (Only the moving parts appear in the base reaction, so
@@ -50,7 +52,7 @@ impl FeedDrive {
     pub fn base_reaction_beyond(&self, rigid: &MassProperties) -> Wrench {
         let w = self.base_reaction();
         let frame = self.frame();
-        let a = frame.rotation * self.base_acceleration();
+        let a = frame.rotation * self.effective_base_acceleration();
         let c = frame.rotation * rigid.com;
         Wrench {
             force: w.force + a * rigid.mass,
