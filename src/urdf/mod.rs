@@ -25,6 +25,7 @@
 mod assemble;
 mod error;
 mod extension;
+pub mod machine;
 mod mesh;
 pub mod rapier;
 mod schema;
@@ -35,6 +36,7 @@ mod update;
 mod xml;
 
 pub use error::{Location, UrdfError};
+pub use machine::{load_machine, load_machine_from_str, JointDrive, Machine};
 pub use rapier::{RapierHandles, RapierOptions};
 pub use tree::{Body, Tree};
 pub use update::{update_str, write_updated, ROUND_TRIP_TOLERANCE};
@@ -141,33 +143,7 @@ pub fn load_from_str(
             },
         });
     }
-    let parse_opts = roxmltree::ParsingOptions {
-        nodes_limit: crate::limits::MAX_XML_NODES,
-        ..Default::default()
-    };
-    let xdoc = roxmltree::Document::parse_with_options(text, parse_opts).map_err(|e| {
-        use roxmltree::Error::{UnclosedRootNode, UnexpectedEndOfStream};
-        let (line, col) = match e {
-            // roxmltree reports these at 1:1; the problem is at the end of the text
-            UnclosedRootNode | UnexpectedEndOfStream => {
-                let last = text.rsplit('\n').next().unwrap_or("");
-                (
-                    text.matches('\n').count() as u32 + 1,
-                    last.chars().count() as u32 + 1,
-                )
-            }
-            _ => (e.pos().row, e.pos().col),
-        };
-        UrdfError::Xml {
-            at: Location {
-                file: Arc::new(file.to_path_buf()),
-                line,
-                col,
-            },
-            message: e.to_string(),
-            expected: xml_expectation(&e),
-        }
-    })?;
+    let xdoc = parse_xml(text, file)?;
     let doc = Doc {
         doc: &xdoc,
         file: Arc::new(file.to_path_buf()),
@@ -225,6 +201,40 @@ pub fn load_from_str(
         tree,
         file: file.to_path_buf(),
         dir: dir.to_path_buf(),
+    })
+}
+
+/// Parse `text` as XML with the crate's bounds, errors located in `file`.
+pub(crate) fn parse_xml<'i>(
+    text: &'i str,
+    file: &Path,
+) -> Result<roxmltree::Document<'i>, UrdfError> {
+    let parse_opts = roxmltree::ParsingOptions {
+        nodes_limit: crate::limits::MAX_XML_NODES,
+        ..Default::default()
+    };
+    roxmltree::Document::parse_with_options(text, parse_opts).map_err(|e| {
+        use roxmltree::Error::{UnclosedRootNode, UnexpectedEndOfStream};
+        let (line, col) = match e {
+            // roxmltree reports these at 1:1; the problem is at the end of the text
+            UnclosedRootNode | UnexpectedEndOfStream => {
+                let last = text.rsplit('\n').next().unwrap_or("");
+                (
+                    text.matches('\n').count() as u32 + 1,
+                    last.chars().count() as u32 + 1,
+                )
+            }
+            _ => (e.pos().row, e.pos().col),
+        };
+        UrdfError::Xml {
+            at: Location {
+                file: Arc::new(file.to_path_buf()),
+                line,
+                col,
+            },
+            message: e.to_string(),
+            expected: xml_expectation(&e),
+        }
     })
 }
 
