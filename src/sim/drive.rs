@@ -275,6 +275,9 @@ pub struct FeedDrive {
     /// Contact load on the table from the last [`FeedDrive::read_contacts`] (drive frame,
     /// about the nut centre, payload-compensated).
     pub(super) contact_load: Vector6<f64>,
+    /// Load of the bodies hanging on the table by joints from the last
+    /// [`FeedDrive::read_joint_loads`] (drive frame, about the nut centre; kinematic coupling).
+    pub(super) joint_load: Vector6<f64>,
     /// Physical motor angle, screw angle at the thrust bearing, table coordinates now.
     pub(super) motor_angle: f64,
     pub(super) screw_angle: f64,
@@ -414,6 +417,7 @@ impl FeedDrive {
             gravity_axial: 0.0,
             table_load: Vector6::zeros(),
             contact_load: Vector6::zeros(),
+            joint_load: Vector6::zeros(),
             motor_angle: 0.0,
             screw_angle: 0.0,
             table6: Vector6::zeros(),
@@ -526,7 +530,7 @@ impl FeedDrive {
                 f.axpy(inp.value, &inp.row, 1.0);
             }
         }
-        let tl = self.table_load + self.contact_load;
+        let tl = self.table_load + self.contact_load + self.joint_load;
         if tl.iter().any(|x| *x != 0.0) {
             f.gemv_tr(
                 1.0,
@@ -1153,7 +1157,7 @@ impl FeedDrive {
             }
         }
         let rt = super::rigid::table_r6(x);
-        ext += rt.transpose() * (self.table_load + self.contact_load);
+        ext += rt.transpose() * (self.table_load + self.contact_load + self.joint_load);
         let f = ext - g;
         (
             f.fixed_rows::<3>(0).into_owned(),

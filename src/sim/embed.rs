@@ -32,6 +32,9 @@ pub(super) struct RapierLink {
     base_pose: Option<Isometry3<f64>>,
     /// Velocities of the dynamic bodies that touched the table at the last contact read.
     prev_vel: Vec<(RigidBodyHandle, Vector3<f64>)>,
+    /// Velocities (linear at the centre of mass, angular) of the bodies hanging on the table by
+    /// joints at the last joint-load read ([`super::joint_load`]).
+    pub(super) joint_prev: Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)>,
     /// Who integrates the drive's bodies.
     pub(super) coupling: Coupling,
 }
@@ -186,6 +189,7 @@ impl FeedDrive {
             table_colliders,
             base_pose: None,
             prev_vel: Vec::new(),
+            joint_prev: Vec::new(),
             coupling,
         })
     }

@@ -255,6 +255,7 @@ mod drive;
 mod dynamic;
 mod embed;
 mod gravity;
+mod joint_load;
 mod newmark;
 mod profile;
 mod random_test;
