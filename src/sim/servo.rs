@@ -102,6 +102,16 @@ pub struct Servo {
     saturated: bool,
 }
 
+/// The rigid inertia the motor sees [kg·m²]: `J_motor + J_screw + m_table p²` (rotor, the
+/// screw's polar inertia `ρ π d⁴ L / 32` with its nominal diameter, the table with its payload
+/// through `p = lead/(2π)`).
+#[must_use]
+pub fn reflected_inertia(model: &DriveModel) -> f64 {
+    let s = &model.screw;
+    let j_screw = s.density * std::f64::consts::PI * s.nominal_diameter.powi(4) / 32.0 * s.length;
+    model.motor.inertia + j_screw + model.table_mass().mass * s.lead_per_rad().powi(2)
+}
+
 impl Servo {
     /// A servo with `spec` on a screw of `lead` [m/rev], at rest (zero torque, empty
     /// integrator).
@@ -126,6 +136,26 @@ impl Servo {
     pub fn from_model(model: &DriveModel) -> Result<Self, ServoError> {
         let spec = model.servo.as_ref().ok_or(ServoError::NoServo)?;
         Self::new(spec, model.screw.lead)
+    }
+
+    /// The servo of a model with its velocity gain retuned for the model's moving mass: `K_p`
+    /// set so that the velocity-loop crossover `K_p / J` is `crossover_hz`, with `J` the
+    /// reflected inertia at the motor ([`reflected_inertia`]); the position gain, integral time
+    /// and the rest stay. A table that carries more (a stacked axis, a payload) keeps the
+    /// servo's bandwidth this way. The default drive's servo is tuned for 59 Hz
+    /// (`urdf/feed_drive.urdf`, servo comment: 0.17 N·m·s/rad on 4.58e-4 kg·m²).
+    pub fn retuned_for(model: &DriveModel, crossover_hz: f64) -> Result<Self, ServoError> {
+        if !(crossover_hz.is_finite() && crossover_hz > 0.0) {
+            return Err(ServoError::BadInput {
+                t: 0.0,
+                problem: format!(
+                    "velocity-loop crossover {crossover_hz} Hz; expected a finite frequency > 0"
+                ),
+            });
+        }
+        let mut spec = model.servo.clone().ok_or(ServoError::NoServo)?;
+        spec.velocity_gain = std::f64::consts::TAU * crossover_hz * reflected_inertia(model);
+        Self::new(&spec, model.screw.lead)
     }
 
     /// The parameters.

@@ -38,6 +38,7 @@ mod xml;
 pub use error::{Location, UrdfError};
 pub use machine::{load_machine, load_machine_from_str, JointDrive, Machine};
 pub use rapier::{RapierHandles, RapierOptions};
+pub(crate) use tree::pose as urdf_pose;
 pub use tree::{Body, Tree};
 pub use update::{update_str, write_updated, ROUND_TRIP_TOLERANCE};
 
