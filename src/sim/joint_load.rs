@@ -18,7 +18,7 @@ use rapier3d_f64::prelude::{ImpulseJointSet, RigidBodyHandle, RigidBodySet};
 
 /// The dynamic bodies connected to `table` through joints, not through `table` itself or a
 /// non-dynamic body.
-fn hanging(
+pub(super) fn hanging(
     table: RigidBodyHandle,
     bodies: &RigidBodySet,
     joints: &ImpulseJointSet,
@@ -41,6 +41,21 @@ fn hanging(
 }
 
 impl FeedDrive {
+    /// The motor torque that holds still the drive's moving parts and the bodies hanging on
+    /// its table by `joints` (their weight along the axis, `−(Σ m_i g)·x̂ · p`), from the
+    /// static balance [N·m]: [`FeedDrive::holding_torque`] plus the hanging bodies' share.
+    #[must_use]
+    pub fn holding_torque_with(&self, bodies: &RigidBodySet, joints: &ImpulseJointSet) -> f64 {
+        let own = self.holding_torque();
+        let Some(l) = &self.rapier else { return own };
+        let m: f64 = hanging(l.table, bodies, joints)
+            .iter()
+            .map(|&h| bodies[h].mass())
+            .sum();
+        let g_axis = (self.frame().rotation.inverse() * self.opts.gravity).x;
+        own - m * g_axis * self.linear.model().screw.lead_per_rad()
+    }
+
     /// Read the load that the bodies hanging on the table by joints (`joints`: the caller's
     /// impulse joints) put on it over the last pipeline step of length `dt` (module doc:
     /// Newton–Euler of those bodies, not Rapier's joint impulses). Returns it in world

@@ -393,6 +393,13 @@ impl MachineSim {
                 .local_anchor2(vec_to_rapier(&Vector3::zeros()));
             world.impulse_joints.insert(pb, h, gj.build(), true);
         }
+        // every servo holds its axis' static load from the start (a vertical axis does not drop)
+        for a in &mut axes {
+            let t = a
+                .drive
+                .holding_torque_with(&world.bodies, &world.impulse_joints);
+            a.servo.hold(t)?;
+        }
         let start = axes
             .iter()
             .map(|a| a.joint.joint_value(a.drive.table_position()))

@@ -158,6 +158,26 @@ impl Servo {
         Self::new(&spec, model.screw.lead)
     }
 
+    /// Start as if the servo had been holding `torque` [N·m] before t = 0 (its integrator, held
+    /// command and current loop at that torque): a vertical axis that holds its weight from
+    /// the start ([`FeedDrive::holding_torque`]) instead of dropping until the integrator has
+    /// caught up. `|torque|` must not exceed the torque limit.
+    pub fn hold(&mut self, torque: f64) -> Result<(), ServoError> {
+        if !(torque.is_finite() && torque.abs() <= self.spec.torque_limit) {
+            return Err(ServoError::BadInput {
+                t: 0.0,
+                problem: format!(
+                    "holding torque {torque} N·m; expected a finite torque within the limit ±{} N·m",
+                    self.spec.torque_limit
+                ),
+            });
+        }
+        self.integral = torque;
+        self.command = torque;
+        self.torque = torque;
+        Ok(())
+    }
+
     /// The parameters.
     #[must_use]
     pub fn spec(&self) -> &ServoSpec {
