@@ -155,6 +155,21 @@ fn joint_motion(j: &urdf_rs::Joint, q: f64) -> Isometry3<f64> {
 impl MachineSim {
     /// Build the machine's world (module doc).
     pub fn new(machine: &Machine, opts: &MachineOptions) -> Result<Self, MachineError> {
+        Self::build(machine, opts, true)
+    }
+
+    /// The same bodies and joints in a Rapier world of their own with no drive attached: each
+    /// drive's generated bodies (frame, motor rotor, screw, table) on their URDF joints, rigid,
+    /// integrated by Rapier alone, and the machine's other bodies and joints as in
+    /// [`MachineSim::new`]. The reference of the machine benchmark (`benches/machine.rs`).
+    pub fn bare_world(
+        machine: &Machine,
+        opts: &MachineOptions,
+    ) -> Result<RapierWorld, MachineError> {
+        Ok(Self::build(machine, opts, false)?.world)
+    }
+
+    fn build(machine: &Machine, opts: &MachineOptions, attach: bool) -> Result<Self, MachineError> {
         if !(opts.dt.is_finite() && opts.dt > 0.0) {
             return Err(SimError::BadStep { dt: opts.dt }.into());
         }
@@ -293,6 +308,7 @@ impl MachineSim {
             let mut mount = None;
             let carrier = carrier_of[i].map(|c| index_of[c]);
             match carrier {
+                _ if !attach => {}
                 None => drive.attach_to_rapier_dynamic(
                     &handles,
                     &mut world.bodies,
