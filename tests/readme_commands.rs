@@ -15,8 +15,8 @@
 //! * `cargo test` is this very suite: checked to be the command `.ci/run` runs, not run.
 //!
 //! Usage synopses (`feeddrive modes [--model FILE] …`) are not commands: checked only to name
-//! the commands `feeddrive --help` lists. The `rust` block is `examples/library_modes.rs`,
-//! verbatim (built and run as an example).
+//! the commands `feeddrive --help` lists. The `rust` blocks are verbatim in
+//! `examples/library_modes.rs` and `examples/machine_3axis.rs` (built and run as examples).
 //!
 //! Each command must finish within [`LIMIT`].
 
@@ -325,12 +325,17 @@ fn every_readme_command_runs_as_written() {
             "README.md:{line}: `feeddrive {cmd}` is not a command of `feeddrive --help`:\n{help}"
         );
     }
-    // the library snippet is the example that builds and runs it
-    let example = std::fs::read_to_string(root().join("examples/library_modes.rs")).unwrap();
+    // each library snippet is part of an example that builds and runs it (the library
+    // snippet: library_modes.rs; the embedding snippet: machine_3axis.rs)
+    let examples: Vec<String> = ["library_modes", "machine_3axis"]
+        .iter()
+        .map(|e| std::fs::read_to_string(root().join(format!("examples/{e}.rs"))).unwrap())
+        .collect();
     for r in &rust {
         assert!(
-            example.contains(r.as_str()),
-            "README's rust block is not examples/library_modes.rs verbatim:\n{r}"
+            examples.iter().any(|e| e.contains(r.as_str())),
+            "README's rust block is not verbatim in examples/library_modes.rs or \
+             examples/machine_3axis.rs:\n{r}"
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
