@@ -137,3 +137,47 @@ fn a_drive_standing_vertical_in_a_rapier_world_feels_its_weight() {
     let want = holding_torque(20.0, std::f64::consts::FRAC_PI_2, loaded.model.screw.lead);
     assert!((drive.holding_torque() - want).abs() < 1e-12);
 }
+
+/// The static deflection of a vertical axis under its table's weight equals the linear
+/// model's: with the motor side held by the PI servo (semi-closed loop), the table stands off
+/// by `m_t·g·c_t`, `c_t` the linear model's static compliance of the table to an axial force
+/// with the motor held (`LinearDrive::elastic_lag(..).compliance`: bearing, screw, coupling and
+/// nut in series; paper 004 Eq. 11). The screw's own weight, which also compresses the thrust
+/// bearing and the screw below the nut, is taken out of this comparison by a near-massless
+/// screw (density 1/1000 of steel: 1.5 g), within 1 %; with the steel screw the table sags a
+/// few per cent further (printed).
+#[test]
+fn static_deflection_of_a_vertical_axis_is_the_linear_models() {
+    use feeddrive::linear::{LinearDrive, LinearOptions};
+    let opts = SimOptions {
+        gravity: gravity(std::f64::consts::FRAC_PI_2),
+        ..Default::default()
+    };
+    let sag = |model: &DriveModel| {
+        let mut drive = FeedDrive::new(model, X0, &opts).unwrap();
+        let mut servo = Servo::from_model(model).unwrap();
+        servo.hold(drive.holding_torque()).unwrap();
+        for _ in 0..(0.5 / DT) as usize {
+            servo
+                .step(&mut drive, &MotionPoint::at_rest(X0), DT)
+                .unwrap();
+        }
+        drive.output("table.disp.x").unwrap()
+    };
+    let mut light = samples::default_drive();
+    light.screw.density /= 1000.0;
+    let c_t = LinearDrive::new(&light, &LinearOptions::default())
+        .unwrap()
+        .elastic_lag(X0)
+        .unwrap()
+        .compliance;
+    let want = -light.table_mass().mass * G * c_t;
+    let got = sag(&light);
+    let steel = sag(&samples::default_drive());
+    eprintln!(
+        "vertical sag: {got:e} m, linear model m·g·c_t = {want:e} m (k = {:e} N/m); with the steel screw {steel:e} m",
+        1.0 / c_t
+    );
+    assert!((got - want).abs() < 0.01 * want.abs(), "{got} vs {want}");
+    assert!(steel < got && steel > 1.1 * got, "{steel} vs {got}");
+}

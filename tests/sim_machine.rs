@@ -11,6 +11,7 @@
 
 use feeddrive::sim::{MachineOptions, MachineSim, MotionPoint};
 use feeddrive::urdf::{load_machine, UrdfOptions};
+use nalgebra::Vector3;
 use std::path::Path;
 
 const G: f64 = 9.81;
@@ -77,4 +78,91 @@ fn the_machine_holds_still_and_the_z_axis_holds_its_slide_and_spindle() {
     for (a, q) in sim.axes.iter().zip(&start) {
         assert!((a.joint_value() - q).abs() < 1e-5, "{}", a.joint.joint);
     }
+}
+
+/// Newton for the stacked axis: with the X saddle held, the Y table (30 kg with the clamped
+/// workpiece) accelerating along y pushes on the X saddle with `−m·a_c` (Newton's second and
+/// third laws for the Y axis' moving parts, `a_c` the table's centre-of-mass acceleration; the
+/// screw's axial mass moves only by its µm deflection and its rotation gives a torque, not a
+/// force). The screw's axial vibration on its thrust bearing is part of the moving parts'
+/// momentum along the axis and is added from its axial acceleration along its length (without
+/// it the axial residual is 0.57 N); its lateral vibration is not (the lateral residual is
+/// below 0.07 N without it). The remainder the mount feeds back
+/// (before its low-pass) is that force, within 1 % of its peak.
+#[test]
+fn the_stacked_axis_pushes_on_its_carrier_with_m_times_a() {
+    let mut sim = machine();
+    let (ix, iy) = (
+        sim.axis_index("x_axis").unwrap(),
+        sim.axis_index("y_axis").unwrap(),
+    );
+    let start = sim.start.clone();
+    let (amp, w) = (0.01, std::f64::consts::TAU * 2.0);
+    let m_y = sim.axes[iy].model.table_mass().mass;
+    let sc = &sim.axes[iy].model.screw;
+    let screw = sc.density * std::f64::consts::PI / 4.0 * sc.nominal_diameter.powi(2) * sc.length;
+    assert!((m_y - 30.0).abs() < 1e-9);
+    let n = (0.6 / sim.dt()).round() as usize;
+    let (mut worst, mut peak) = (0.0_f64, 0.0_f64);
+    let mut worst_v = Vector3::zeros();
+    for k in 0..n {
+        let t = k as f64 * sim.dt();
+        let cmds: Vec<MotionPoint> = start
+            .iter()
+            .enumerate()
+            .map(|(i, &q)| {
+                if i == iy {
+                    MotionPoint {
+                        position: q + amp * (w * t).sin(),
+                        velocity: amp * w * (w * t).cos(),
+                        acceleration: -amp * w * w * (w * t).sin(),
+                    }
+                } else {
+                    MotionPoint::at_rest(q)
+                }
+            })
+            .collect();
+        sim.step(&cmds).unwrap();
+        if k < n / 3 {
+            continue; // the start
+        }
+        let y = &sim.axes[iy];
+        // the acceleration of the Y table's centre of mass in world axes (its frame's x axis
+        // is world y): the nut centre's plus α × c (the table pitches a little as it
+        // accelerates; the ω² terms of µrad vibrations are negligible)
+        let rot = y.drive.frame().rotation;
+        let a6 = y.drive.table_acceleration_local();
+        let com = y.model.table_mass().com;
+        let alpha = Vector3::new(a6[3], a6[4], a6[5]);
+        let a = rot * (Vector3::new(a6[0], a6[1], a6[2]) + alpha.cross(&com));
+        // the screw's axial momentum rate ∫ ρA a_x(s) ds (Simpson, 12 panels): it vibrates
+        // axially on its thrust bearing
+        let (len, m_s) = (y.model.screw.length, screw);
+        let mut a_x = 0.0;
+        for i in 0..=12 {
+            let x = len * i as f64 / 12.0;
+            let wgt = if i == 0 || i == 12 {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            a_x += wgt * y.drive.output(&format!("screw.accel.x@{x}")).unwrap();
+        }
+        let a_s = rot * Vector3::new(a_x * len / 36.0, 0.0, 0.0);
+        let f = y.mount_load.0.force;
+        let newton = -m_y * a - (m_s / len) * a_s;
+        if (f - newton).norm() > worst {
+            worst_v = f - newton;
+        }
+        worst = worst.max((f - newton).norm());
+        peak = peak.max(newton.norm());
+    }
+    eprintln!(
+        "stacked Y on X: peak m·a {peak:.3} N, largest |F_mount − (−m a)| {worst:.4} N ({worst_v:?}); X saddle lateral at end {:e} m",
+        sim.axes[ix].drive.output("table.disp.y").unwrap()
+    );
+    assert!(peak > 0.5 * m_y * amp * w * w, "{peak}");
+    assert!(worst < 0.01 * peak, "{worst} vs {peak}");
 }

@@ -108,6 +108,10 @@ pub struct MachineAxis {
     mount: Option<Mount>,
     /// The load of the bodies hanging on its table by joints, from the last step (world).
     pub joint_load: Wrench,
+    /// A stacked axis' load on its carrier's table from the last step (world, about its frame
+    /// origin): the remainder beyond its rigid mass (unfiltered) and what the carrier got
+    /// (low-pass filtered); zero for an axis on a fixed frame.
+    pub mount_load: (Wrench, Wrench),
 }
 
 impl MachineAxis {
@@ -350,6 +354,7 @@ impl MachineSim {
                 carrier,
                 mount,
                 joint_load: Wrench::default(),
+                mount_load: (Wrench::default(), Wrench::default()),
             });
         }
         // the other moving bodies, parents first (the tree's bodies are in breadth-first order)
@@ -483,7 +488,7 @@ impl MachineSim {
                 (Some(c), Some(m)) => {
                     m.move_base(&before[c].drive, &mut a.drive)?;
                     a.servo.step(&mut a.drive, &x_cmd, dt)?;
-                    m.load_carrier(&a.drive, &mut before[c].drive, dt)?;
+                    a.mount_load = m.load_carrier(&a.drive, &mut before[c].drive, dt)?;
                 }
                 _ => {
                     a.servo.step(&mut a.drive, &x_cmd, dt)?;
