@@ -630,3 +630,67 @@ fn fuzz_cli_black_box() {
         t0.elapsed().as_secs_f64()
     );
 }
+
+/// The machine loader (`urdf::load_machine_from_str`, issue 11) on mutants of
+/// `urdf/machine_3axis.urdf`: no panic, no hang, every error names the file; an accepted
+/// machine's drive models are valid and its whole Rapier world builds and steps without a
+/// panic (an error is fine).
+#[test]
+fn fuzz_machine_loader() {
+    use feeddrive::sim::{MachineOptions, MachineSim, MotionPoint};
+    let t0 = Instant::now();
+    let n = cases(200);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/machine_3axis.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let dir = path.parent().unwrap().to_path_buf();
+    let mut accepted = 0;
+    for seed in 0..n as u64 {
+        let mut rng = Rng(seed * 104_729 + 3);
+        let mut m = text.clone();
+        for _ in 0..1 + rng.below(3) {
+            m = mutate_xml(&mut rng, &m);
+        }
+        let what = format!("machine seed {seed}");
+        let (dir, w2) = (dir.clone(), what.clone());
+        let ok = bounded(
+            &what,
+            Duration::from_secs(60),
+            move || match urdf::load_machine_from_str(
+                &m,
+                Path::new("mutant.urdf"),
+                &dir,
+                &UrdfOptions::default(),
+            ) {
+                Ok(machine) => {
+                    for d in &machine.drives {
+                        check_model(&d.drive.model, &w2);
+                    }
+                    if let Ok(mut sim) = MachineSim::new(&machine, &MachineOptions::default()) {
+                        let cmds: Vec<MotionPoint> =
+                            sim.start.iter().map(|&q| MotionPoint::at_rest(q)).collect();
+                        for _ in 0..20 {
+                            if sim.step(&cmds).is_err() {
+                                break;
+                            }
+                        }
+                    }
+                    true
+                }
+                Err(e) => {
+                    let s = e.to_string();
+                    assert!(
+                        s.contains("mutant.urdf"),
+                        "{w2}: the error names no file: {s}"
+                    );
+                    assert!(s.len() < 4000, "{w2}: a {} character message", s.len());
+                    false
+                }
+            },
+        );
+        accepted += usize::from(ok);
+    }
+    eprintln!(
+        "fuzz_machine: {n} mutants, {accepted} accepted, {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+}

@@ -494,6 +494,17 @@ fn inertial(m: &MassProperties) -> String {
     )
 }
 
+/// `text[a..b]`, or an error located at `fd` where the element's text cannot be cut there (an
+/// element written in a way the generator does not expect, e.g. with a namespace prefix).
+fn sub<'t>(text: &'t str, a: usize, b: usize, fd: &El) -> Result<&'t str, UrdfError> {
+    text.get(a..b).ok_or_else(|| UrdfError::Urdf {
+        at: fd.at(),
+        message: "the <feed_drive> element's text could not be rewritten into the drive's \
+                  generated file; expected plain elements without namespace prefixes"
+            .into(),
+    })
+}
+
 /// The stand-alone drive file of one joint drive: the generated links and joints on the first
 /// line, the machine's `<feed_drive>` text (with the generated link names inserted, no new
 /// lines) on its own line numbers.
@@ -568,9 +579,9 @@ fn drive_text(text: &str, fd: &El, g: &Generated) -> Result<String, UrdfError> {
             .map(|a| a.range().end)
             .max()
             .unwrap_or(range.start + 1);
-        from + text[from..range.end].find('>').unwrap_or(0)
+        from + sub(text, from, range.end, fd)?.find('>').unwrap_or(0)
     };
-    let breaks = "\n".repeat(text[range.start..open_end].matches('\n').count());
+    let breaks = "\n".repeat(sub(text, range.start, open_end, fd)?.matches('\n').count());
     let mut open = format!("<feed_drive version=\"1\" base_link=\"{FRAME}\"{breaks}>");
     let has = |t: &str| fd.elements().iter().any(|e| e.name() == t);
     if !has("motor") {
@@ -593,7 +604,7 @@ fn drive_text(text: &str, fd: &El, g: &Generated) -> Result<String, UrdfError> {
             "nut" => format!(" link=\"{NUT}\""),
             "guideway" => {
                 let r = e.node.range();
-                let slice = &text[r.clone()];
+                let slice = sub(text, r.start, r.end, fd)?;
                 if slice.ends_with("/>") {
                     edits.push((r.end - 2, r.end, format!(">{carriages}</guideway>")));
                 } else if let Some(p) = slice.rfind("</") {
@@ -609,11 +620,11 @@ fn drive_text(text: &str, fd: &El, g: &Generated) -> Result<String, UrdfError> {
     let mut body = String::new();
     let mut pos = range.start;
     for (a, b, s) in edits {
-        body.push_str(&text[pos..a]);
+        body.push_str(sub(text, pos, a, fd)?);
         body.push_str(&s);
         pos = b;
     }
-    body.push_str(&text[pos..range.end]);
+    body.push_str(sub(text, pos, range.end, fd)?);
     // on the machine file's line numbers
     let at = fd.at();
     let mut out = head;
