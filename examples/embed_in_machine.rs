@@ -31,8 +31,8 @@ use feeddrive::linear::{ElasticLagTable, LinearDrive, LinearOptions};
 use feeddrive::model::{samples, DriveModel, Effect, PayloadSpec};
 use feeddrive::report::{self, Panel, TimeSeries, XySeries};
 use feeddrive::sim::{
-    in_table_frame, FeedDrive, MotionPoint, Mount, MoveProfile, RapierWorld, Servo, SimOptions,
-    Wrench, MOUNT_FILTER_HZ,
+    in_table_frame, reflected_inertia, FeedDrive, MotionPoint, Mount, MoveProfile, RapierWorld,
+    Servo, SimOptions, Wrench, MOUNT_FILTER_HZ,
 };
 use feeddrive::urdf::{self, UrdfDrive, UrdfOptions};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -80,20 +80,19 @@ fn y_axis_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/feed_drive_y_axis.urdf")
 }
 
-/// Reflected inertia at the motor `J_motor + J_screw + m_table p²` [kg·m²].
-fn reflected_inertia(m: &DriveModel) -> f64 {
-    let s = &m.screw;
-    let j_screw = s.density * std::f64::consts::PI * s.nominal_diameter.powi(4) / 32.0 * s.length;
-    m.motor.inertia + j_screw + m.table_mass().mass * s.lead_per_rad().powi(2)
-}
-
-/// The model's servo with the velocity gain scaled to its reflected inertia, so that the
-/// velocity-loop crossover stays the default tuning's 59 Hz (`urdf/feed_drive.urdf`, servo
-/// comment) when the table carries more.
+/// The model's servo with the velocity gain retuned to its reflected inertia
+/// ([`Servo::retuned_for`]), so that the velocity-loop crossover stays the default tuning's
+/// (`urdf/feed_drive.urdf`, servo comment: 0.17 N·m·s/rad on 4.58e-4 kg·m², 59 Hz) when the
+/// table carries more.
 fn servo_for(model: &DriveModel) -> Result<Servo, AnyError> {
-    let mut spec = model.servo.clone().ok_or("the model has no servo")?;
-    spec.velocity_gain *= reflected_inertia(model) / reflected_inertia(&samples::default_drive());
-    Ok(Servo::new(&spec, model.screw.lead)?)
+    let default = samples::default_drive();
+    let kp = default
+        .servo
+        .as_ref()
+        .ok_or("the default drive has no servo")?
+        .velocity_gain;
+    let crossover_hz = kp / (std::f64::consts::TAU * reflected_inertia(&default));
+    Ok(Servo::retuned_for(model, crossover_hz)?)
 }
 
 /// A move that starts at `t0`.
