@@ -166,3 +166,65 @@ fn the_stacked_axis_pushes_on_its_carrier_with_m_times_a() {
     assert!(peak > 0.5 * m_y * amp * w * w, "{peak}");
     assert!(worst < 0.01 * peak, "{worst} vs {peak}");
 }
+
+/// A drive whose frame moves by a joint that is no drive (here: a drive on the spindle's
+/// continuous joint's child) is refused with a message naming the drive and the link; initial
+/// joint values are taken (clamped into the limits) and a misspelt joint name is refused.
+#[test]
+fn unsupported_layouts_and_initial_values() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/machine_3axis.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    // a slide on the spindle, driven: its frame turns with the spindle
+    let t = text.replace(
+        "</robot>",
+        &("<link name=\"slide\"><inertial><mass value=\"1\"/><inertia ixx=\"1e-3\" ixy=\"0\" \
+         ixz=\"0\" iyy=\"1e-3\" iyz=\"0\" izz=\"1e-3\"/></inertial></link>\
+         <joint name=\"w_axis\" type=\"prismatic\"><parent link=\"tool\"/><child link=\"slide\"/>\
+         <axis xyz=\"1 0 0\"/><limit lower=\"-0.1\" upper=\"0.1\" effort=\"1\" velocity=\"1\"/></joint>\
+         <feed_drive joint=\"w_axis\">"
+            .to_string()
+            + &text[text.find("<feed_drive joint=\"x_axis\">").unwrap() + 27
+                ..text.find("</feed_drive>").unwrap()]
+            + "</feed_drive></robot>"),
+    );
+    let m = feeddrive::urdf::load_machine_from_str(
+        &t,
+        Path::new("machine.urdf"),
+        path.parent().unwrap(),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
+    let e = MachineSim::new(&m, &MachineOptions::default())
+        .err()
+        .expect("refused")
+        .to_string();
+    eprintln!("{e}");
+    assert!(
+        e.contains("w_axis") && e.contains("tool") && e.contains("no drive"),
+        "{e}"
+    );
+    // initial values
+    let m = load_machine(&path, &UrdfOptions::default()).unwrap();
+    let opts = MachineOptions {
+        initial: vec![("x_axis".into(), 0.05), ("z_axis".into(), 5.0)],
+        ..Default::default()
+    };
+    let sim = MachineSim::new(&m, &opts).unwrap();
+    let q: Vec<f64> = ["x_axis", "z_axis"]
+        .iter()
+        .map(|j| sim.axis(j).unwrap().joint_value())
+        .collect();
+    assert!(
+        (q[0] - 0.05).abs() < 1e-12 && (q[1] - 0.1).abs() < 1e-12,
+        "{q:?}"
+    );
+    let bad = MachineOptions {
+        initial: vec![("x_axes".into(), 0.0)],
+        ..Default::default()
+    };
+    let e = MachineSim::new(&m, &bad)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(e.contains("x_axes"), "{e}");
+}

@@ -69,10 +69,10 @@ pub struct MachineOptions {
     /// the joint's limits).
     pub initial: Vec<(String, f64)>,
     /// Retune each servo's velocity gain for its axis' moving mass to this velocity-loop
-    /// crossover [Hz] ([`Servo::retuned_for`]; default: 59 Hz, the default drive's tuning);
+    /// crossover \[Hz\] ([`Servo::retuned_for`]; default: 59 Hz, the default drive's tuning);
     /// `None` keeps the file's gains.
     pub velocity_crossover_hz: Option<f64>,
-    /// Corner of the low-pass on a stacked axis' fed-back remainder [Hz] (default:
+    /// Corner of the low-pass on a stacked axis' fed-back remainder \[Hz\] (default:
     /// [`MOUNT_FILTER_HZ`]).
     pub mount_filter_hz: f64,
 }
@@ -508,7 +508,7 @@ impl MachineSim {
         Ok(())
     }
 
-    /// The drives' vibration and motion energy `T + V` (relative to their frames) [J].
+    /// The drives' vibration and motion energy `T + V` (relative to their frames) \[J\].
     #[must_use]
     pub fn drive_energy(&self) -> f64 {
         self.axes
