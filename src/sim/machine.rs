@@ -129,6 +129,27 @@ impl MachineAxis {
 }
 
 /// A machine from one machine URDF in one Rapier f64 world (module doc).
+///
+/// The three-axis machine holding still for 0.2 s: its vertical Z axis holds its slide and the
+/// spindle hanging on it (`m·g·lead/(2π)`, 18.5 kg on a 20 mm lead):
+///
+/// ```
+/// use feeddrive::sim::{MachineOptions, MachineSim, MotionPoint};
+/// use feeddrive::urdf::{load_machine, UrdfOptions};
+///
+/// let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/machine_3axis.urdf");
+/// let machine = load_machine(&file, &UrdfOptions::default())?;
+/// let mut sim = MachineSim::new(&machine, &MachineOptions::default())?;
+/// let hold: Vec<MotionPoint> = sim.start.iter().map(|&q| MotionPoint::at_rest(q)).collect();
+/// for _ in 0..8000 {
+///     sim.step(&hold)?;
+/// }
+/// let z = sim.axis("z_axis").unwrap();
+/// let want = 18.5 * 9.81 * 0.02 / std::f64::consts::TAU;
+/// assert!((z.servo.torque() - want).abs() < 5e-3 * want);
+/// assert!((z.joint_value() - 0.0).abs() < 1e-5);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct MachineSim {
     /// The Rapier world (sets, pipeline, parameters, gravity).
     pub world: RapierWorld,
