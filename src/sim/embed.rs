@@ -32,6 +32,9 @@ pub(super) struct RapierLink {
     base_pose: Option<Isometry3<f64>>,
     /// Velocities of the dynamic bodies that touched the table at the last contact read.
     prev_vel: Vec<(RigidBodyHandle, Vector3<f64>)>,
+    /// Velocities (linear at the centre of mass, angular) of the bodies hanging on the table by
+    /// joints at the last joint-load read ([`super::joint_load`]).
+    pub(super) joint_prev: Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)>,
     /// Who integrates the drive's bodies.
     pub(super) coupling: Coupling,
 }
@@ -138,6 +141,7 @@ impl FeedDrive {
             bodies[h].set_body_type(RigidBodyType::KinematicPositionBased, true);
         }
         self.rapier = Some(link);
+        self.update_gravity();
         self.sync_to_rapier(bodies);
         Ok(())
     }
@@ -185,6 +189,7 @@ impl FeedDrive {
             table_colliders,
             base_pose: None,
             prev_vel: Vec::new(),
+            joint_prev: Vec::new(),
             coupling,
         })
     }
@@ -235,6 +240,7 @@ impl FeedDrive {
             ));
         }
         l.base_pose = Some(m.pose);
+        self.update_gravity();
         let rot = self.frame().rotation;
         self.set_base_acceleration(rot.inverse() * m.acceleration)
     }

@@ -231,6 +231,17 @@
 //! the damping, 8.8·(20/400)² = 0.022 here). Every other path — the carrier's table moving the
 //! carried frame, the carried rigid mass on the carrier — is exact.
 //!
+//! # Gravity
+//!
+//! The drive's coordinates are deflections from the static equilibrium of its modelled masses
+//! across the axis (guideways and bearings carry that weight); along the axis there is no such
+//! equilibrium, so gravity's component along the screw, `g_x = (Rᵀ g)·x̂`
+//! ([`FeedDrive::gravity_along_axis`], from [`SimOptions::gravity`] and the frame's pose in the
+//! world, updated at attach and with a moving base), loads the moving parts with their weight
+//! along the axis, like a base acceleration `−g_x x̂`. A vertical axis holding still needs
+//! `m_t g p` ([`FeedDrive::holding_torque`]; `tests/sim_gravity.rs`). The dynamic coupling's
+//! bodies stay free of Rapier's gravity: the drive applies it.
+//!
 //! # FRF tests
 //!
 //! [`RandomTest`] runs a periodic-random modal test of the drive (the `sweep` example's
@@ -243,6 +254,9 @@ mod contact;
 mod drive;
 mod dynamic;
 mod embed;
+mod gravity;
+mod joint_load;
+mod machine;
 mod newmark;
 mod profile;
 mod random_test;
@@ -254,10 +268,11 @@ mod wrench;
 
 pub use drive::{EnergyReport, FeedDrive, SimError, SimOptions};
 pub use embed::BaseMotion;
+pub use machine::{MachineAxis, MachineError, MachineOptions, MachineSim};
 pub use newmark::Newmark;
 pub use profile::{MotionPoint, MoveProfile, ProfileError};
 pub use random_test::{RandomTest, RandomTestError};
-pub use servo::{Feedback, Servo, ServoError};
+pub use servo::{reflected_inertia, Feedback, Servo, ServoError};
 pub use stack::{in_table_frame, Mount, MOUNT_FILTER_HZ};
 pub use world::RapierWorld;
 pub use wrench::Wrench;
