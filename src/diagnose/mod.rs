@@ -431,18 +431,22 @@ pub fn diagnose(
         })
         .collect();
     // amplitude features: each residue the identification found clear, σ of ln|A| from the
-    // identification and the model's amplitude tolerance together
+    // identification and the model's amplitude tolerance together. Not with data at several
+    // excitation levels: a drive whose modes move with the level is nonlinear, and its
+    // equivalent linear residues at one level are not a linear model's
+    let use_amplitudes = opts.amplitude_tolerance > 0.0 && level_dependence.is_none();
     let amplitudes: Vec<Vec<(usize, String, f64)>> = per_position
         .iter()
         .map(|ms| {
             ms.iter()
                 .enumerate()
+                .filter(|(_, m)| isolated(m, ms))
                 .flat_map(|(i, m)| {
                     m.residues.iter().map(move |(key, r)| {
                         (i, key.clone(), r.rel_sigma.hypot(opts.amplitude_tolerance))
                     })
                 })
-                .filter(|_| opts.amplitude_tolerance > 0.0)
+                .filter(|_| use_amplitudes)
                 .collect()
         })
         .collect();
@@ -671,6 +675,21 @@ pub fn diagnose(
         updated,
     })
 }
+
+/// A mode's amplitudes are features only where no other measured mode of its position lies
+/// within [`AMPLITUDE_ISOLATION`] of its frequency: near a veering, a scatter of a few percent
+/// of one stiffness exchanges shape between the neighbours, so their residues change by
+/// factors (not the linear sensitivity the covariance assumes) and are not a property of one
+/// mode.
+fn isolated(m: &features::MeasuredMode, at_position: &[&features::MeasuredMode]) -> bool {
+    at_position
+        .iter()
+        .all(|o| std::ptr::eq(*o, m) || (o.freq_hz / m.freq_hz - 1.0).abs() >= AMPLITUDE_ISOLATION)
+}
+
+/// Relative frequency distance to the nearest other measured mode below which a mode's
+/// amplitudes are not used ([`isolated`]).
+pub const AMPLITUDE_ISOLATION: f64 = 0.1;
 
 /// The warnings a reader must not miss ([`Diagnosis::warnings`]).
 fn warnings(
