@@ -690,7 +690,10 @@ fn write_outputs(out: &Path, rows: &[Row]) -> Result<(), AnyError> {
                 markers: false,
             },
         ],
-        &report::XyOptions { equal_aspect: true },
+        &report::XyOptions {
+            equal_aspect: true,
+            ..Default::default()
+        },
     )?;
     Ok(())
 }

@@ -458,7 +458,10 @@ fn write_outputs(out: &Path, rows: &[Row], z_hold: f64, dr: f64) -> Result<(), A
                 markers: false,
             },
         ],
-        &XyOptions { equal_aspect: true },
+        &XyOptions {
+            equal_aspect: true,
+            ..Default::default()
+        },
     )?;
     Ok(())
 }

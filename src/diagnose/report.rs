@@ -3,8 +3,12 @@
 //! the drive file with the changes written in, and as JSON).
 
 use super::{Diagnosis, Verdict};
-use crate::report::{bode_svg, write_atomic, xy_svg, BodeSeries, ReportError, XySeries};
+use crate::report::axes::{LegendEntry, Swatch};
+use crate::report::{
+    bode_svg, write_atomic, xy_svg_with, BodeSeries, ReportError, XyOptions, XySeries,
+};
 use crate::urdf::{self, UrdfOptions};
+use plotters::style::RGBColor;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -113,6 +117,7 @@ pub fn write(d: &mut Diagnosis, dir: &Path, source: Option<&Path>) -> Result<(),
 fn plot(d: &Diagnosis, path: &Path) -> Result<(), ReportError> {
     // one line per mode branch (followed across positions by shape), not per mode number
     let mut series = Vec::new();
+    let mut groups = Vec::new();
     for (k, v) in super::locate::branches(&d.findings).iter().enumerate() {
         let mode = format!(
             "{} {}",
@@ -124,33 +129,61 @@ fn plot(d: &Diagnosis, path: &Path) -> Result<(), ReportError> {
                 .filter_map(|f| g(f).map(|y| (f.position_m * 1e3, y)))
                 .collect()
         };
+        // one colour per branch, listed once; the line style says which model
         series.push(XySeries {
-            label: format!("mode {mode} measured"),
+            label: format!("branch {mode}"),
             points: pts(&|f| Some(f.measured_hz)),
             dashed: false,
             markers: true,
         });
         series.push(XySeries {
-            label: format!("mode {mode} baseline"),
+            label: String::new(),
             points: pts(&|f| f.model_hz),
             dashed: true,
             markers: false,
         });
+        groups.extend([k, k]);
         if d.verdict == Verdict::Named {
             series.push(XySeries {
-                label: format!("mode {mode} updated"),
+                label: String::new(),
                 points: pts(&|f| f.updated_hz),
                 dashed: false,
                 markers: false,
             });
+            groups.push(k);
         }
     }
-    xy_svg(
+    let grey = RGBColor(90, 90, 90);
+    let mut key = vec![
+        LegendEntry {
+            label: "measured (markers)".into(),
+            color: grey,
+            swatch: Swatch::LineMarker,
+        },
+        LegendEntry {
+            label: "baseline model (dashed)".into(),
+            color: grey,
+            swatch: Swatch::Dashed,
+        },
+    ];
+    if d.verdict == Verdict::Named {
+        key.push(LegendEntry {
+            label: "updated model (solid)".into(),
+            color: grey,
+            swatch: Swatch::Line,
+        });
+    }
+    xy_svg_with(
         path,
         &format!("measured vs baseline vs updated ({})", d.effect),
         "table position [mm]",
         "frequency [Hz]",
         &series,
+        &XyOptions {
+            groups,
+            key,
+            ..Default::default()
+        },
     )
 }
 

@@ -362,12 +362,18 @@ pub struct XySeries {
     pub markers: bool,
 }
 
-/// How [`xy_svg_with`] scales its axes.
-#[derive(Debug, Clone, Copy, Default)]
+/// How [`xy_svg_with`] scales its axes and colours its series.
+#[derive(Debug, Clone, Default)]
 pub struct XyOptions {
     /// One unit as long on both axes (a path in a plane keeps its shape; both axes must have
     /// the same unit).
     pub equal_aspect: bool,
+    /// Colour group of each series (series of one group share a colour: one quantity drawn
+    /// several ways); empty: a colour per series.
+    pub groups: Vec<usize>,
+    /// Legend entries after the series' own (e.g. what the line styles mean); a series with
+    /// an empty label is not listed.
+    pub key: Vec<LegendEntry>,
 }
 
 /// Line plot of `series` with linear axes, written atomically to `path`: the generic plot
@@ -408,18 +414,21 @@ pub fn xy_svg_with(
         (a - 0.05 * w, b + 0.05 * w)
     };
     let ((mut x0, mut x1), (mut y0, mut y1)) = (pad(x0, x1), pad(y0, y1));
+    let color = |k: usize| COLORS[opts.groups.get(k).copied().unwrap_or(k) % COLORS.len()];
     let legend: Vec<LegendEntry> = series
         .iter()
         .enumerate()
+        .filter(|(_, s)| !s.label.is_empty())
         .map(|(k, s)| LegendEntry {
             label: s.label.clone(),
-            color: COLORS[k % COLORS.len()],
+            color: color(k),
             swatch: match (s.dashed, s.markers) {
                 (true, _) => Swatch::Dashed,
                 (false, true) => Swatch::LineMarker,
                 (false, false) => Swatch::Line,
             },
         })
+        .chain(opts.key.iter().cloned())
         .collect();
     let lw = legend_width(&legend);
     let (w, h) = (760u32, 560u32);
@@ -449,7 +458,7 @@ pub fn xy_svg_with(
             .draw()
             .map_err(|e| perr(path, e))?;
         for (k, s) in series.iter().enumerate() {
-            let c = COLORS[k % COLORS.len()];
+            let c = color(k);
             let p: Vec<(f64, f64)> = s.points.iter().filter(finite).copied().collect();
             draw_line(&mut ch, p.clone(), c, s.dashed).map_err(|e| perr(path, e))?;
             if s.markers {
