@@ -315,7 +315,14 @@ fn main() -> Result<(), AnyError> {
     let mut max_friction_use = 0.0_f64;
     let (mut x_acc_max, mut y_acc_max) = (0.0_f64, 0.0_f64);
     let mut raw_y_max = 0.0_f64;
+    // progress in simulated steps (drawn only on a terminal)
+    let bar = indicatif::ProgressBar::new(n as u64).with_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {percent} % of the steps, {elapsed}")?,
+    );
     for k in 0..n {
+        if k % 1000 == 999 {
+            bar.inc(1000);
+        }
         let t_now = m.x.time();
         let s = m.step(&ax.at(t_now), &ay.at(t_now))?;
         let t = m.x.time();
@@ -377,6 +384,7 @@ fn main() -> Result<(), AnyError> {
             });
         }
     }
+    bar.finish_and_clear();
     let e_end = m.energy();
     write_outputs(out, &rows)?;
 

@@ -157,6 +157,7 @@ fn run(
     feed: &Feed,
     hold: bool,
     extra: &dyn Fn(usize) -> f64,
+    bar: &indicatif::ProgressBar,
 ) -> Result<Record, AnyError> {
     let mut d = FeedDrive::new(model, X0, &SimOptions::default())?;
     let mut r = Record {
@@ -168,6 +169,9 @@ fn run(
     for k in 0..feed.n {
         if d.table_position() >= X1 {
             return Ok(r);
+        }
+        if k % 1000 == 999 {
+            bar.inc(1000);
         }
         let t = k as f64 * H;
         let u =
@@ -283,24 +287,39 @@ fn main() -> Result<(), AnyError> {
     let fade = 0.2 / H;
     let per = (PERIOD / H).round() as usize;
     let width = (WIDTH / H).round() as usize;
+    // progress of both runs in steps (drawn only on a terminal)
+    let bar = indicatif::ProgressBar::new(2 * feed.n as u64).with_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {percent} % of the steps, {elapsed}")?,
+    );
     let (noisy, kicked) = rayon::join(
         || {
-            run(&model, &feed, true, &|k| {
-                (k as f64 / fade).min(1.0) * noise[k]
-            })
+            run(
+                &model,
+                &feed,
+                true,
+                &|k| (k as f64 / fade).min(1.0) * noise[k],
+                &bar,
+            )
         },
         || {
-            run(&model, &feed, false, &|k| {
-                let (w, j) = (k / per, k % per);
-                let sign = if w % 2 == 0 { 1.0 } else { -1.0 };
-                if j < width {
-                    sign * KICK * (PI * j as f64 / width as f64).sin()
-                } else {
-                    0.0
-                }
-            })
+            run(
+                &model,
+                &feed,
+                false,
+                &|k| {
+                    let (w, j) = (k / per, k % per);
+                    let sign = if w % 2 == 0 { 1.0 } else { -1.0 };
+                    if j < width {
+                        sign * KICK * (PI * j as f64 / width as f64).sin()
+                    } else {
+                        0.0
+                    }
+                },
+                &bar,
+            )
         },
     );
+    bar.finish_and_clear();
     let (noisy, kicked) = (noisy?, kicked?);
     let t_sim = t0.elapsed().as_secs_f64();
 

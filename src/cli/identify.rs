@@ -277,11 +277,19 @@ pub fn run(a: Args) -> Result<()> {
         outs.extend(extra.iter().map(|p| ("--out", p.as_path())));
         report::check_outputs(&outs, &[("--measured", measured)])?;
     }
-    let mut results = data
-        .iter()
-        .map(|p| identify::identify_position(p, &opts))
-        .collect::<Result<Vec<_>, _>>()
-        .with_context(|| format!("{}", measured.display()))?;
+    let spin = super::progress::Spinner::start(&format!(
+        "identifying the modes of {} FRF group(s)",
+        data.len()
+    ));
+    // the positions (or groups) in parallel, results in their order
+    let mut results = {
+        use rayon::prelude::*;
+        data.par_iter()
+            .map(|p| identify::identify_position(p, &opts))
+            .collect::<Result<Vec<_>, _>>()
+            .with_context(|| format!("{}", measured.display()))?
+    };
+    drop(spin);
     for r in &mut results {
         if let Some(l) = &m.label {
             r.label.clone_from(l);
