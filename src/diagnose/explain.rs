@@ -3,6 +3,7 @@
 
 use super::candidates::{self, apply, Candidate};
 use super::problem::{cosine, fit_candidate, Evaluation, Fitted, Problem};
+use super::{backfit, held_out};
 use super::{CandidateScore, DiagnoseOptions};
 use crate::model::DriveModel;
 use rayon::prelude::*;
@@ -103,37 +104,11 @@ pub(super) fn explain(
             let best_dr = &fitted[0].residuals - &r_current;
             let excess = (chi2_current - n as f64).max(1e-12);
             // prediction on held-out positions for the two best of the first step
-            let mut held: BTreeMap<String, f64> = BTreeMap::new();
-            if step == 0 && prob.positions.len() >= 3 {
-                let np = prob.positions.len();
-                // (candidate, left-out position) → (χ², features) of the prediction there
-                let runs: Vec<(usize, usize)> = (0..fitted.len().min(2))
-                    .flat_map(|c| (0..np).map(move |leave| (c, leave)))
-                    .collect();
-                let predicted: Vec<Option<(usize, f64, usize)>> = runs
-                    .par_iter()
-                    .map(|&(c, leave)| {
-                        let f = &fitted[c];
-                        let keep: Vec<usize> = (0..np).filter(|&i| i != leave).collect();
-                        let start = Some(f.values.as_slice());
-                        let ff =
-                            fit_candidate(prob, &current, &f.cand, opts.grid, Some(&keep), start)?;
-                        let m = apply(&current, &f.cand, &ff.values);
-                        let e = prob.evaluate_with(&m, Some(&[leave])).ok()?;
-                        Some((c, e.residuals.norm_squared(), e.residuals.len()))
-                    })
-                    .collect();
-                for (c, f) in fitted.iter().enumerate().take(2) {
-                    let (tot, cnt) = predicted
-                        .iter()
-                        .flatten()
-                        .filter(|p| p.0 == c)
-                        .fold((0.0, 0usize), |(t, n), p| (t + p.1, n + p.2));
-                    if cnt > 0 {
-                        held.insert(f.cand.id.clone(), tot / cnt as f64);
-                    }
-                }
-            }
+            let held = if step == 0 {
+                held_out::held_out_chi2(prob, &current, &fitted[..fitted.len().min(2)], opts)
+            } else {
+                BTreeMap::new()
+            };
             for f in &fitted {
                 let dr = &f.residuals - &r_current;
                 scores.push(CandidateScore {
@@ -250,64 +225,10 @@ pub(super) fn explain(
             }
         }
     }
-    if added.len() >= 2 {
-        // backfitting: with the later effects in place, is an earlier choice still the best?
-        // (greedy steps can pick a mimic first when two effects act at once)
-        let first_step: Vec<String> = {
-            let mut v: Vec<&CandidateScore> = scores.iter().filter(|c| c.step == 0).collect();
-            v.sort_by(|a, b| a.score.total_cmp(&b.score));
-            v.iter().take(5).map(|c| c.effect.clone()).collect()
-        };
-        for i in 0..added.len() {
-            let others: Vec<&Fitted> = added
-                .iter()
-                .enumerate()
-                .filter(|(k, _)| *k != i)
-                .map(|(_, f)| f)
-                .collect();
-            let mut rest = baseline.clone();
-            for f in &others {
-                rest = apply(&rest, &f.cand, &f.values);
-            }
-            let ids: Vec<String> = others.iter().map(|f| f.cand.id.clone()).collect();
-            let pool: Vec<Candidate> = candidates::candidates(&rest)
-                .into_iter()
-                .filter(|c| first_step.contains(&c.id) && !ids.contains(&c.id))
-                .collect();
-            // each alternative for slot i, then the other effects refitted once on top of it
-            let trial = |c: &Candidate| -> Option<(Fitted, Vec<Fitted>, DriveModel, f64)> {
-                let fi = fit_candidate(prob, &rest, c, opts.grid, None, None)
-                    .filter(Fitted::plausible)?;
-                let mut m = apply(baseline, &fi.cand, &fi.values);
-                let mut refit = Vec::new();
-                let mut chi2 = fi.chi2;
-                for f in &others {
-                    let g = fit_candidate(prob, &m, &f.cand, opts.grid, None, Some(&f.values))
-                        .filter(Fitted::plausible)?;
-                    m = apply(&m, &g.cand, &g.values);
-                    chi2 = g.chi2;
-                    refit.push(g);
-                }
-                Some((fi, refit, m, chi2))
-            };
-            let best = pool
-                .par_iter()
-                .filter_map(trial)
-                .min_by(|a, b| a.3.total_cmp(&b.3).then(a.0.cand.id.cmp(&b.0.cand.id)));
-            if let Some((b, refit, m, chi2)) = best {
-                if chi2 < chi2_current - 1.0 && b.cand.id != added[i].cand.id {
-                    evidence.push(format!(
-                        "backfit: with the other effect(s) refitted, `{}` replaces `{}` (χ² {:.1} → {:.1})",
-                        b.cand.id, added[i].cand.id, chi2_current, chi2
-                    ));
-                    current = m;
-                    let mut next = vec![b];
-                    next.extend(refit);
-                    added = next;
-                    break;
-                }
-            }
-        }
+    if let Some(b) = backfit::backfit(prob, baseline, &scores, &added, chi2_current, opts) {
+        evidence.push(b.evidence);
+        current = b.model;
+        added = b.added;
     }
     // a fitted factor far outside the tolerance the model claims is itself a finding
     for f in &added {

@@ -21,11 +21,13 @@
 //!    `unexplained`.
 //! 6. **Add** the effect(s) to the model and re-simulate: the gap before and after.
 
+mod backfit;
 pub mod candidates;
 mod explain;
 pub mod features;
 pub mod fit;
 mod frf_level;
+mod held_out;
 pub mod levels;
 mod locate;
 pub mod measured;
