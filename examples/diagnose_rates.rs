@@ -6,11 +6,11 @@
 //! ```sh
 //! cargo run --release --example diagnose_rates -- --draws 50          # modal tables
 //! cargo run --release --example diagnose_rates -- --draws 10 --frf    # FRFs, identified
-//! cargo run --release --example diagnose_rates -- --draws 10 --frf --frequencies-only
+//! cargo run --release --example diagnose_rates -- --draws 10 --frf --amplitudes
 //! ```
 //!
-//! `--frequencies-only` switches the amplitude features off (`amplitude_tolerance` 0), to see
-//! what the FRF amplitudes add. `--out DIR` (default `out/diagnose_rates`).
+//! `--amplitudes` switches the FRF amplitude features on (`amplitude_tolerance` 0.1; off by
+//! default), to see what they add. `--out DIR` (default `out/diagnose_rates`).
 //!
 //! Prints the Markdown table of the README and writes it with every draw's outcome to
 //! `out/diagnose_rates/` (`rates.md`, `outcomes.csv`).
@@ -24,7 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut draws = 50u64;
     let mut frf = false;
-    let mut frequencies_only = false;
+    let mut amplitudes = false;
     let mut out = std::path::PathBuf::from("out/diagnose_rates");
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -37,11 +37,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .ok_or("--draws: expected a count ≥ 1")?;
             }
             "--frf" => frf = true,
-            "--frequencies-only" => frequencies_only = true,
+            "--amplitudes" => amplitudes = true,
             "--out" => out = it.next().ok_or("--out: expected a directory")?.into(),
             other => {
                 return Err(format!(
-                    "unknown argument `{other}`; expected --draws N, --frf, --frequencies-only, --out DIR"
+                    "unknown argument `{other}`; expected --draws N, --frf, --amplitudes, --out DIR"
                 )
                 .into())
             }
@@ -53,8 +53,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         frf,
         ..TrialOptions::default()
     };
-    if frequencies_only {
-        opts.diagnose.amplitude_tolerance = 0.0;
+    if amplitudes {
+        opts.diagnose.amplitude_tolerance = 0.1;
     }
     let jobs: Vec<(usize, u64)> = (0..cases.len())
         .flat_map(|i| (0..draws).map(move |s| (i, 1000 + s)))
@@ -83,8 +83,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         } else {
             "modal-table"
         },
-        if frf && frequencies_only {
-            ", frequencies only"
+        if frf && amplitudes {
+            ", with FRF amplitudes"
         } else {
             ""
         },

@@ -41,6 +41,10 @@ where
     fit_from(params, grid, None, residuals)
 }
 
+/// Half-width (in the unit search coordinate) over which a one-parameter fit's χ² curvature
+/// gives its σ: 1 % of the search range, several times any pairing jitter of the frequencies.
+const CURVATURE_STEP: f64 = 0.01;
+
 /// The χ² change below which a fit has converged: the decisions taken on χ² (BIC gains of
 /// [`super::DiagnoseOptions::min_bic_gain`], ambiguity within a few units) are on differences
 /// four orders of magnitude larger, so further iterations would change no verdict.
@@ -179,9 +183,40 @@ where
         .zip(&u)
         .map(|(p, &u)| from_unit(p, u))
         .collect();
+    // one parameter: also the width of the χ² valley itself, from its curvature over
+    // ±CURVATURE_STEP (a pairing that changes within the forward difference's tiny step
+    // makes the Jacobian's slope, and so its σ, meaningless); the larger of the two counts
+    let var_curvature = if n == 1 {
+        let d = CURVATURE_STEP;
+        let (a, b) = if u[0] - d < 0.0 {
+            (u[0] + d, u[0] + 2.0 * d)
+        } else if u[0] + d > 1.0 {
+            (u[0] - d, u[0] - 2.0 * d)
+        } else {
+            (u[0] - d, u[0] + d)
+        };
+        let mut chi2_at = |x: f64, evals: &mut usize| eval(&[x], evals).map(|(_, c)| c);
+        let ca = chi2_at(a, &mut evals);
+        let cb = chi2_at(b, &mut evals);
+        match (ca, cb) {
+            (Some(ca), Some(cb)) => {
+                // second difference through (u, a, b): equal spacing either way
+                let curv = if (a - u[0]) * (b - u[0]) < 0.0 {
+                    (ca + cb - 2.0 * c) / (d * d)
+                } else {
+                    (cb - 2.0 * ca + c) / (d * d)
+                };
+                (curv > 0.0).then(|| 2.0 / curv * s2)
+            }
+            _ => None,
+        }
+    } else {
+        None
+    };
     let sigma = (0..n)
         .map(|j| {
-            let var_u = cov.as_ref().map_or(f64::INFINITY, |c| c[(j, j)] * s2);
+            let var_j = cov.as_ref().map_or(f64::INFINITY, |c| c[(j, j)] * s2);
+            let var_u = var_curvature.map_or(var_j, |v| v.max(var_j));
             let p = &params[j];
             let dxdu = match p.scale {
                 Scale::Log => values[j] * (p.hi.ln() - p.lo.ln()),

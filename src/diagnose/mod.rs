@@ -130,7 +130,10 @@ pub struct DiagnoseOptions {
     pub grid: usize,
     /// Relative tolerance of the model's residue magnitudes (the FRF amplitudes of its modes)
     /// beside the identification's own σ: the damping model, the reduction, the channels'
-    /// calibration (default 0.1). 0 switches the amplitude features off (frequencies alone).
+    /// calibration. 0 (the default) switches the amplitude features off (frequencies alone);
+    /// 0.1 is what `diagnose_rates --amplitudes` measures. Off by default because on
+    /// realistic FRFs they gave 3 false alarms in 10 null draws (frequencies alone: none):
+    /// their uncertainty is not calibrated yet (docs/identify_and_diagnose.md).
     pub amplitude_tolerance: f64,
     /// The time-domain check of a level-dependent discrepancy ([`time_domain`]).
     pub time_domain: time_domain::CheckOptions,
@@ -173,7 +176,7 @@ impl Default for DiagnoseOptions {
             explained_fraction: 0.7,
             max_effects: 3,
             grid: 9,
-            amplitude_tolerance: 0.1,
+            amplitude_tolerance: 0.0,
             time_domain: time_domain::CheckOptions::default(),
         }
     }
