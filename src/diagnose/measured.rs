@@ -226,19 +226,20 @@ pub fn from_frf_rows(
     let typical = typical_damping(results.iter().flat_map(|(_, p)| &p.modes));
     for (level, p) in results {
         for (k, m) in p.modes.iter().enumerate() {
+            let sigma = identified_freq_sigma(m, typical);
             out.modes.push(MeasuredMode {
                 position_m: p.position_m,
                 mode: k + 1,
                 freq_hz: m.freq_hz,
                 damping_ratio: Some(m.damping_ratio),
-                freq_rel_sigma: Some(identified_freq_sigma(m, typical)),
+                freq_rel_sigma: Some(sigma),
                 visibility: m
                     .channels
                     .iter()
                     .map(|c| (c.channel.clone(), c.visibility.min(1.0)))
                     .collect(),
                 level,
-                residues: residues(m, typical),
+                residues: residues(m, sigma, typical),
             });
         }
     }
@@ -288,15 +289,16 @@ pub const RESIDUE_MIN_PEAK_OVER_FLOOR: f64 = 10.0;
 
 /// Identified mode `m`'s residues on the channels where it shows clearly
 /// ([`RESIDUE_MIN_PEAK_OVER_FLOOR`]), each with its relative uncertainty: the noise's share
-/// of its peak (`2/(peak/floor)`), widened where the frequency's σ is
-/// ([`identified_freq_sigma`]: a mode that may be merged with a neighbour shares its residue
-/// with it) by that widening over the typical damping (a shift of one half-power half-width
-/// makes the residue uncertain by about its own size).
+/// of its peak (`2/(peak/floor)`), widened where the frequency's σ `freq_sigma`
+/// ([`identified_freq_sigma`]) is (a mode that may be merged with a neighbour shares its
+/// residue with it) by that widening over the typical damping (a shift of one half-power
+/// half-width makes the residue uncertain by about its own size).
 fn residues(
     m: &identify::IdentifiedMode,
+    freq_sigma: f64,
     typical: f64,
 ) -> BTreeMap<String, super::features::Residue> {
-    let widen = (identified_freq_sigma(m, typical).powi(2) - IDENTIFIED_FREQ_SIGMA.powi(2))
+    let widen = (freq_sigma.powi(2) - IDENTIFIED_FREQ_SIGMA.powi(2))
         .max(0.0)
         .sqrt();
     let merged = if typical > 0.0 { widen / typical } else { 0.0 };

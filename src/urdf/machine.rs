@@ -149,22 +149,7 @@ impl Machine {
 /// Load a machine file.
 pub fn load_machine(path: impl AsRef<Path>, opts: &UrdfOptions) -> Result<Machine, UrdfError> {
     let path = path.as_ref();
-    let text = crate::limits::read_text(
-        path,
-        crate::limits::MAX_DRIVE_FILE_BYTES,
-        "the bound on drive files",
-    )
-    .map_err(|problem| match problem {
-        crate::limits::ReadTextError::Io(source) => UrdfError::Io {
-            file: path.to_path_buf(),
-            source,
-        },
-        problem => UrdfError::Read {
-            file: path.to_path_buf(),
-            problem,
-        },
-    })?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let (text, dir) = super::read_drive_text(path)?;
     load_machine_from_str(&text, path, &dir, opts)
 }
 

@@ -89,6 +89,13 @@ impl DriveModel {
 /// Load a drive file.
 pub fn load(path: impl AsRef<Path>, opts: &UrdfOptions) -> Result<UrdfDrive, UrdfError> {
     let path = path.as_ref();
+    let (text, dir) = read_drive_text(path)?;
+    load_from_str(&text, path, &dir, opts)
+}
+
+/// The text of drive or machine file `path` (within [`crate::limits::MAX_DRIVE_FILE_BYTES`])
+/// and the directory its relative mesh paths start from.
+pub(crate) fn read_drive_text(path: &Path) -> Result<(String, PathBuf), UrdfError> {
     let text = crate::limits::read_text(
         path,
         crate::limits::MAX_DRIVE_FILE_BYTES,
@@ -105,7 +112,7 @@ pub fn load(path: impl AsRef<Path>, opts: &UrdfOptions) -> Result<UrdfDrive, Urd
         },
     })?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    load_from_str(&text, path, &dir, opts)
+    Ok((text, dir))
 }
 
 /// What the file should have held where a roxmltree error occurred.
