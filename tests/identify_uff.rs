@@ -247,6 +247,49 @@ fn cli_identifies_the_measured_beam_from_pyuff_files_without_conversion() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The beam at the default options (issue 14: "default options find none of the beam's
+/// modes" before): the analyst tolerances (0.5 %, 5 %, MAC 0.98) with vector-stable poles,
+/// and the order rising from 40 while the fit is far above the noise (380–720× at order 40,
+/// ~1.4× at the order it stops at). Every mode sdypy-EMA found is found, within a tenth of the
+/// line spacing (these peaks are 0.2 lines wide: their frequency is not known better), and at
+/// most one more mode (a weak one added from the residual).
+#[test]
+fn cli_finds_the_beams_modes_at_the_default_options() {
+    let dir = std::env::temp_dir().join(format!("feeddrive_beam_default_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = Command::new(bin())
+        .args(["identify", "--measured"])
+        .arg(data("beam_accelerance_bin.uff"))
+        .args(["--from-hz", "10", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("identify.json")).unwrap()).unwrap();
+    let p = &json[0];
+    let top = p["diagram"]["orders"].as_array().unwrap().last().unwrap();
+    assert!(top.as_u64().unwrap() > 40, "the order did not rise: {top}");
+    for fit in p["fit"].as_array().unwrap() {
+        let r = fit["rms_over_noise"].as_f64().unwrap();
+        assert!(r < 3.0, "{fit}");
+    }
+    let modes: Vec<f64> = p["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["freq_hz"].as_f64().unwrap())
+        .collect();
+    for (fs, _) in SDYPY {
+        assert!(
+            modes.iter().any(|f| (f - fs).abs() < 0.1),
+            "sdypy's {fs} Hz not found in {modes:?}"
+        );
+    }
+    assert!(modes.len() <= SDYPY.len() + 1, "{modes:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn cli_bad_uff_names_file_data_set_and_line() {
     let dir = std::env::temp_dir().join(format!("feeddrive_baduff_{}", std::process::id()));

@@ -31,11 +31,16 @@ pub struct Args {
     pub poles: Vec<f64>,
     /// Stabilisation: a pole is stable in frequency if it moved less than this fraction since
     /// the previous order.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.005)]
     pub freq_tol: f64,
-    /// Stabilisation: … and in damping if its damping ratio moved less than this fraction.
-    #[arg(long, default_value_t = 0.2)]
+    /// Stabilisation: … in damping if its damping ratio moved less than this fraction (not
+    /// checked for a pole narrower than the line spacing) …
+    #[arg(long, default_value_t = 0.05)]
     pub damping_tol: f64,
+    /// Stabilisation: … and in shape if the MAC of its vector over the channels with the
+    /// previous order's is at least this.
+    #[arg(long, default_value_t = 0.98)]
+    pub min_mac: f64,
     /// The FRFs were measured with an exponential window of this time constant [s]: remove
     /// the damping it adds (excite::Window::corrected_damping).
     #[arg(long)]
@@ -46,9 +51,13 @@ pub struct Args {
     /// Band end [Hz] (default: the highest line).
     #[arg(long, allow_negative_numbers = true)]
     pub to_hz: Option<f64>,
-    /// Highest LSCF model order.
+    /// Highest LSCF model order of the first attempt.
     #[arg(long, default_value_t = 40)]
     pub max_order: usize,
+    /// Where a channel's fit stays above its noise, the order rises by half up to this
+    /// (--order-limit 0: never).
+    #[arg(long, default_value_t = 120)]
+    pub order_limit: usize,
     /// Write modal_table.csv, identify.json and one stabilisation diagram (SVG) per
     /// position here; where channels share a DOF also mode_shapes.csv, mac.csv,
     /// mode_shapes.json, mac.svg and (UFF input) modes.uff (data set 55).
@@ -239,11 +248,19 @@ pub fn run(a: Args) -> Result<()> {
         (None, None) => None,
         (x, y) => Some((x.unwrap_or(0.0), y.unwrap_or(f64::MAX))),
     };
+    if a.order_limit > MAX_MODEL_ORDER {
+        bail!(
+            "--order-limit {}: expected at most {MAX_MODEL_ORDER} (see docs/limits.md)",
+            a.order_limit
+        );
+    }
     let opts = identify::IdentifyOptions {
         band,
         max_order: a.max_order,
+        order_limit: a.order_limit,
         freq_tol: a.freq_tol,
         damping_tol: a.damping_tol,
+        min_mac: a.min_mac,
         ..Default::default()
     };
     opts.validate()?;

@@ -50,6 +50,11 @@ pub(crate) struct Lscf {
     /// Per FRF: `G = Q_xᵀY` and `T = YᵀY` at the highest order ((n_max+1)², column-major),
     /// with `Q_x` an orthonormal basis of the columns of `X` (thin QR).
     blocks: Vec<(Mat<f64>, Mat<f64>)>,
+    /// Per FRF: the thin QR's triangle `R'` of `X` ((n_max+1)², upper), for the numerators.
+    triangles: Vec<Mat<f64>>,
+    /// Per FRF: `1/rms|H|` over the band, so that a pole's shape vector weighs the channels
+    /// alike whatever their units.
+    scales: Vec<f64>,
     n_max: usize,
     position_m: f64,
 }
@@ -67,6 +72,7 @@ impl Lscf {
     pub fn new(frfs: &[BandFrf], f_max_hz: f64, n_max: usize, position_m: f64) -> Self {
         let dt = 1.0 / (2.0 * f_max_hz);
         let m1 = n_max + 1;
+        let mut triangles = Vec::with_capacity(frfs.len());
         let blocks = frfs
             .iter()
             .map(|c| {
@@ -86,15 +92,31 @@ impl Lscf {
                         z *= step;
                     }
                 }
-                let q = x.qr().compute_thin_Q();
+                let qr = x.qr();
+                let q = qr.compute_thin_Q();
+                triangles.push(qr.thin_R().to_owned());
                 let g = q.transpose() * &y;
                 let t = y.transpose() * &y;
                 (g, t)
             })
             .collect();
+        let scales = frfs
+            .iter()
+            .map(|c| {
+                let n = c.h.len().max(1) as f64;
+                let rms = (c.h.iter().map(|z| z.norm_sqr()).sum::<f64>() / n).sqrt();
+                if rms > 0.0 && rms.is_finite() {
+                    1.0 / rms
+                } else {
+                    0.0
+                }
+            })
+            .collect();
         Self {
             dt,
             blocks,
+            triangles,
+            scales,
             n_max,
             position_m,
         }
@@ -140,18 +162,78 @@ impl Lscf {
 
     /// All continuous-time poles `s = ln(z)/Δt` \[rad/s\] at order `n`, one per root of the
     /// denominator with `Im z ≥ 0` (the conjugates are implied by the real coefficients).
+    #[cfg(test)]
     pub fn poles(&self, n: usize) -> Result<Vec<Complex64>, IdentifyError> {
+        Ok(self
+            .poles_and_shapes(n)?
+            .into_iter()
+            .map(|(s, _)| s)
+            .collect())
+    }
+
+    /// The poles of [`Lscf::poles`], each with its **shape vector** over the FRFs: the
+    /// numerators at the pole's root, `N_o(z_r)·/rms|H_o|`. Near `z_r`,
+    /// `H_o ≈ N_o(z_r)/(d'(z_r)(Ω − z_r))`, so the vector is the pole's residues over the
+    /// channels up to the common factor `1/d'(z_r)`, which a MAC ignores: the quantity
+    /// PolyMAX diagrams check between orders ("vector-stable", Peeters et al. 2004 §3).
+    /// The numerators are those of the least-squares solution, `β_o = −R'_o⁻¹G_o α`
+    /// (`X_o = Q_oR'_o`, leading blocks at order `n`).
+    pub fn poles_and_shapes(
+        &self,
+        n: usize,
+    ) -> Result<Vec<(Complex64, Vec<Complex64>)>, IdentifyError> {
         let alpha = self.denominator(n)?;
         let roots = companion_roots(&alpha).ok_or_else(|| IdentifyError::Singular {
             position_m: self.position_m,
             what: format!("the companion matrix at order {n}"),
         })?;
+        let m1 = n + 1;
+        let a = Mat::<f64>::from_fn(m1, 1, |j, _| alpha[j]);
+        let numerators: Vec<Vec<f64>> = self
+            .blocks
+            .iter()
+            .zip(&self.triangles)
+            .map(|((g, _), r)| {
+                let ga = g.as_ref().submatrix(0, 0, m1, m1) * &a;
+                back_substitute(r.as_ref().submatrix(0, 0, m1, m1), &ga)
+            })
+            .collect();
         Ok(roots
             .into_iter()
             .filter(|z| z.im > 0.0 && z.norm() > 0.0)
-            .map(|z| z.ln() / self.dt)
+            .map(|z| {
+                let shape = numerators
+                    .iter()
+                    .zip(&self.scales)
+                    .map(|(beta, &sc)| {
+                        let v = beta
+                            .iter()
+                            .rev()
+                            .fold(Complex64::new(0.0, 0.0), |acc, &b| acc * z + b);
+                        if v.re.is_finite() && v.im.is_finite() {
+                            v * sc
+                        } else {
+                            Complex64::new(0.0, 0.0)
+                        }
+                    })
+                    .collect();
+                (z.ln() / self.dt, shape)
+            })
             .collect())
     }
+}
+
+/// `−R⁻¹b` for an upper-triangular `R` (back substitution); a zero pivot gives zeros from there
+/// on, which the MAC then reads as "no shape".
+fn back_substitute(r: faer::MatRef<'_, f64>, b: &Mat<f64>) -> Vec<f64> {
+    let n = r.nrows();
+    let mut x = vec![0.0; n];
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|j| r[(i, j)] * x[j]).sum();
+        let d = r[(i, i)];
+        x[i] = if d != 0.0 { (-b[(i, 0)] - s) / d } else { 0.0 };
+    }
+    x
 }
 
 /// Roots of the monic polynomial `Σ α_j z^j` (`α_n = 1`), as the eigenvalues of its
@@ -208,6 +290,48 @@ mod tests {
             assert!((want[k] - z).norm() < 1e-12, "{z}");
             want[k] = Complex64::new(1e9, 0.0);
         }
+    }
+
+    /// Two FRFs of one discrete-time pole pair with numerators 3 and −1.5: the shape vector
+    /// of the pole is the numerators at the root over each FRF's rms, `(3, −1.5)/rms`, whose
+    /// ratio is −1 exactly (the second FRF is −1/2 of the first, so is its rms).
+    #[test]
+    fn shape_vector_is_the_numerators_at_the_pole_over_the_rms() {
+        let s = pole_from(120.0, 0.02);
+        let f_max = 400.0;
+        let dt = 1.0 / (2.0 * f_max);
+        let z = (s * dt).exp();
+        let omega: Vec<f64> = (40..1600)
+            .map(|k| k as f64 * 0.25 * std::f64::consts::TAU)
+            .collect();
+        let frf = |b: f64| {
+            let h: Vec<Complex64> = omega
+                .iter()
+                .map(|&om| {
+                    let q = Complex64::from_polar(1.0, om * dt);
+                    Complex64::new(b, 0.0) / ((q - z) * (q - z.conj()))
+                })
+                .collect();
+            BandFrf {
+                w: vec![1.0; omega.len()],
+                omega: omega.clone(),
+                h,
+                order: 0,
+            }
+        };
+        let l = Lscf::new(&[frf(3.0), frf(-1.5)], f_max, 4, 0.0);
+        let p = l.poles_and_shapes(2).unwrap();
+        assert_eq!(p.len(), 1);
+        let v = &p[0].1;
+        assert!((v[1] / v[0] + 1.0).norm() < 1e-8, "{v:?}");
+        assert!(
+            (crate::identify::mac(v, &[Complex64::new(1.0, 0.0), Complex64::new(-1.0, 0.0)]) - 1.0)
+                .abs()
+                < 1e-12
+        );
+        // N(z_r) = 3 (the numerator is the constant b) times 1/rms
+        let rms = (l.scales[0]).recip();
+        assert!((v[0] * rms - 3.0).norm() < 1e-6, "{}", v[0] * rms);
     }
 
     /// A single-DOF receptance sampled exactly from a discrete-time system

@@ -97,10 +97,10 @@ pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, Modal
 pub(crate) use noise::median;
 pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use options::{IdentifyOptions, Weighting};
-pub use plot::{mac_svg, stabilisation_svg, DISPLAY_DAMPING_TOL, DISPLAY_FREQ_TOL};
+pub use plot::{mac_svg, stabilisation_svg};
 pub use select::{correct_exponential_window, keep_nearest_modes};
 pub use shapes::{mac, mode_shapes, mpc, mpd_deg, shapes_table, ModalShapes, ModeShape};
-pub use stabilisation::{DiagramPole, PoleStatus, StabilisationDiagram};
+pub use stabilisation::{DiagramPole, PoleStatus, StabilisationDiagram, Tolerances};
 
 /// Group `rows` by position and identify every position.
 pub fn identify_rows(

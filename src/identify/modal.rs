@@ -213,12 +213,82 @@ struct Found {
 ///
 /// Errors: bad options, non-finite or unordered lines, no line in the band, fewer than
 /// `max_order + 1` lines in the band in a channel, or FRFs without information (all zero).
+///
+/// **The order rises** where the fit is not at the noise: while some channel's fit stays
+/// above [`RAISE_ORDER_ABOVE`] × its noise, the identification is repeated with the highest
+/// order raised by half each time (up to [`IdentifyOptions::order_limit`] and the lines of
+/// the band); a result replaces the best so far when it lowers the worst channel's misfit by
+/// [`RAISE_ORDER_GAIN`] at least, and the rise stops after [`RAISE_ORDER_IDLE`] steps
+/// without gain (measured on the beam: order 60 gains nothing over 40, 90 a factor 100). Lightly damped modes a line or two wide (a free–free beam at 1 Hz
+/// lines) need it; a result that stays above the noise at the limit says so in its warnings.
 pub fn identify_position(
     data: &PositionFrfs,
     opts: &IdentifyOptions,
 ) -> Result<PositionModal, IdentifyError> {
     opts.validate()?;
     data.validate()?;
+    let mut best = identify_at_order(data, opts)?;
+    let mut order = opts.max_order;
+    let lines = data.channels.iter().map(|c| c.h.len()).max().unwrap_or(0);
+    let limit = opts
+        .order_limit
+        .max(opts.max_order)
+        .min(lines.saturating_sub(1));
+    let mut idle = 0;
+    while worst_fit(&best) > RAISE_ORDER_ABOVE && order < limit && idle < RAISE_ORDER_IDLE {
+        order = (order + order / 2).min(limit);
+        // a higher order that the lines or the numerics do not allow is no better result
+        let Ok(next) = identify_at_order(
+            data,
+            &IdentifyOptions {
+                max_order: order,
+                ..opts.clone()
+            },
+        ) else {
+            break;
+        };
+        if worst_fit(&next) < (1.0 - RAISE_ORDER_GAIN) * worst_fit(&best) {
+            best = next;
+            idle = 0;
+        } else {
+            idle += 1;
+        }
+    }
+    let worst = worst_fit(&best);
+    if worst > RAISE_ORDER_ABOVE && opts.order_limit > opts.max_order {
+        let top = best.diagram.orders.last().copied().unwrap_or(order);
+        best.warnings.push(format!(
+            "{}: a channel's fit stays {worst:.1}× its noise at model order {top} (orders up \
+             to {order} tried): a mode may be missing, or the data are not those of a linear \
+             structure",
+            best.label
+        ));
+    }
+    Ok(best)
+}
+
+/// The order is raised when the worst channel's `rms_over_noise` over the whole band is above
+/// this: a misfit the residual modes of `augment.rs` did not mend. On the realistic draws
+/// (`realistic.rs`) a local misfit leaves a channel at 1.5–7× and no raised order helped
+/// there in 20 draws (it only tripled the time); the measured beam at order 40 is at 380–720×.
+pub const RAISE_ORDER_ABOVE: f64 = 3.0;
+/// A raised order is kept only if it lowers the worst channel's `rms_over_noise` by this
+/// fraction at least.
+pub const RAISE_ORDER_GAIN: f64 = 0.1;
+
+/// The rise of the order stops after this many raised orders in a row without gain.
+pub const RAISE_ORDER_IDLE: usize = 2;
+
+/// The largest `rms_over_noise` of a result's channels.
+fn worst_fit(r: &PositionModal) -> f64 {
+    r.fit.iter().map(|f| f.rms_over_noise).fold(0.0, f64::max)
+}
+
+/// [`identify_position`] at the highest order `opts.max_order`, without raising it.
+fn identify_at_order(
+    data: &PositionFrfs,
+    opts: &IdentifyOptions,
+) -> Result<PositionModal, IdentifyError> {
     let x = data.position_m;
     let (lo_all, hi_all) = data
         .channels
@@ -281,6 +351,7 @@ pub fn identify_position(
     let rules = StabilityRules {
         freq_tol: opts.freq_tol,
         damping_tol: opts.damping_tol,
+        min_mac: opts.min_mac,
         max_damping: opts.max_damping,
         cluster_tol: opts.cluster_tol,
         min_stable: ((opts.min_stable_fraction * orders.len() as f64).ceil() as usize).max(3),
@@ -470,8 +541,8 @@ pub fn identify_position(
     for g in global_mis.iter().take(MAX_WARNINGS) {
         warnings.push(format!(
             "{label}: the fit stays above the noise in {:.1}-{:.1} Hz ({} at {:.1}× its noise, largest residual at {:.1} Hz): a mode may be missing or misfit there",
-            g.from_hz,
-            g.to_hz,
+            g.from_hz.max(f_bottom),
+            g.to_hz.min(f_top),
             names[g.worst.0],
             g.worst.1,
             g.peak_hz
@@ -589,6 +660,7 @@ pub fn identify_position(
             to_hz: f_top,
             orders,
             poles: all,
+            tolerances: rules.tolerances(),
         },
         subbands_hz: subbands.iter().map(|s| (s.lo, s.hi)).collect(),
         warnings,

@@ -28,15 +28,22 @@ pub struct IdentifyOptions {
     /// Frequency band `(from, to)` \[Hz\], `to` may be `f64::MAX` (default: `None`, all lines
     /// of the data).
     pub band: Option<(f64, f64)>,
-    /// Highest LSCF model order; orders `2..=max_order` are computed (default: 40). Each
-    /// channel needs at least `max_order + 1` lines in the band.
+    /// Highest LSCF model order of the first attempt; orders `2..=max_order` are computed
+    /// (default: 40). Each channel needs at least `max_order + 1` lines in the band.
     pub max_order: usize,
+    /// Highest order the identification may rise to where the fit stays above the noise
+    /// (default: 120; `max_order` or less: never raised). See
+    /// [`identify_position`](super::identify_position).
+    pub order_limit: usize,
     /// A pole is stable if its frequency changed by less than this (relative) since the
-    /// previous order (default: 0.01).
+    /// previous order (default: 0.005, the usual PolyMAX tolerance) …
     pub freq_tol: f64,
-    /// … and its damping ratio by less than this (relative) (default: 0.2; the stabilisation
-    /// diagram's markers use 0.5 % and 5 %: [`super::DISPLAY_FREQ_TOL`]).
+    /// … its damping ratio by less than this (relative; default: 0.05; waived for a pole
+    /// narrower than the line spacing, whose damping the data do not resolve) …
     pub damping_tol: f64,
+    /// … and the MAC of its shape vector over the channels with the previous order's is at
+    /// least this (default: 0.98; always 1 with one channel).
+    pub min_mac: f64,
     /// Largest physical damping ratio (default: 0.2).
     pub max_damping: f64,
     /// Stable poles of different orders within this relative distance in frequency are one
@@ -69,8 +76,10 @@ impl Default for IdentifyOptions {
         Self {
             band: None,
             max_order: 40,
-            freq_tol: 0.01,
-            damping_tol: 0.2,
+            order_limit: 120,
+            freq_tol: 0.005,
+            damping_tol: 0.05,
+            min_mac: 0.98,
             max_damping: 0.2,
             cluster_tol: 0.005,
             min_stable_fraction: 0.3,
@@ -105,12 +114,20 @@ impl IdentifyOptions {
                 "an order in 2..=200",
             );
         }
+        if self.order_limit > 200 {
+            return bad(
+                "order_limit",
+                self.order_limit.to_string(),
+                "an order ≤ 200",
+            );
+        }
         for (name, v) in [
             ("freq_tol", self.freq_tol),
             ("damping_tol", self.damping_tol),
             ("cluster_tol", self.cluster_tol),
             ("visibility_threshold", self.visibility_threshold),
             ("crosscheck_tol", self.crosscheck_tol),
+            ("min_mac", self.min_mac),
         ] {
             if !(v > 0.0 && v < 1.0) {
                 return bad(name, v.to_string(), "a fraction in (0, 1)");

@@ -13,37 +13,6 @@ fn perr(path: &Path, e: impl std::fmt::Display) -> ReportError {
     }
 }
 
-/// Tolerances of the diagram's markers (analyst-grade, as in PolyMAX diagrams): a pole is
-/// drawn stable if the previous order has a pole within 0.5 % in frequency and 5 % in damping.
-/// The selection of modes has its own tolerances ([`super::IdentifyOptions`]).
-pub const DISPLAY_FREQ_TOL: f64 = 0.005;
-/// See [`DISPLAY_FREQ_TOL`].
-pub const DISPLAY_DAMPING_TOL: f64 = 0.05;
-
-/// The marker class of pole `k` of `poles`: against the nearest pole of the previous order
-/// present, by [`DISPLAY_FREQ_TOL`] and [`DISPLAY_DAMPING_TOL`].
-fn display_status(poles: &[super::DiagramPole], orders: &[usize], k: usize) -> PoleStatus {
-    let p = &poles[k];
-    let Some(prev) = orders.iter().copied().filter(|&o| o < p.order).max() else {
-        return PoleStatus::New;
-    };
-    let near = poles.iter().filter(|q| q.order == prev).min_by(|a, b| {
-        (a.freq_hz - p.freq_hz)
-            .abs()
-            .total_cmp(&(b.freq_hz - p.freq_hz).abs())
-    });
-    match near {
-        Some(q) if (q.freq_hz / p.freq_hz - 1.0).abs() < DISPLAY_FREQ_TOL => {
-            if (q.damping_ratio / p.damping_ratio - 1.0).abs() < DISPLAY_DAMPING_TOL {
-                PoleStatus::Stable
-            } else {
-                PoleStatus::StableFrequency
-            }
-        }
-        _ => PoleStatus::New,
-    }
-}
-
 /// The FRF overlay: the sum of `|H|` over the channels in dB, re 1 in the data's unit when
 /// every channel has the same kind of output and none is a drive channel, else of each
 /// channel's `|H|` over its rms (channels of different units). Returns the curve and the
@@ -78,7 +47,7 @@ fn overlay(data: &PositionFrfs, f0: f64, f1: f64) -> (Vec<(f64, f64)>, String) {
     let label = if same {
         let unit = ["receptance", "mobility", "accelerance"]
             [usize::from(data.channels[0].output_order().min(2))];
-        format!("sum of |H| [dB re 1, {unit}]")
+        format!("sum of |{unit}| [dB re 1 SI unit]")
     } else {
         "sum of |H|/rms(|H|) [dB]".to_string()
     };
@@ -87,8 +56,9 @@ fn overlay(data: &PositionFrfs, f0: f64, f1: f64) -> (Vec<(f64, f64)>, String) {
 
 /// Write the stabilisation diagram of `result` (identified from `data`) to `path`
 /// atomically: model order (integers) on the left axis, poles as in the literature (green
-/// filled circles stable in frequency and damping, blue open circles stable in frequency only,
-/// grey crosses unstable, by [`DISPLAY_FREQ_TOL`] / [`DISPLAY_DAMPING_TOL`]), red lines the
+/// filled circles stable in frequency, damping and shape, orange triangles stable in frequency
+/// and shape, blue open circles stable in frequency but not in shape, grey crosses new, by
+/// the identification's own tolerances ([`super::IdentifyOptions`])), red lines the
 /// identified modes, the sum of the channels' FRF magnitudes in dB on the right axis, the
 /// legend beside the plot and the title from the data ([`PositionModal::label`]).
 pub fn stabilisation_svg(
@@ -112,13 +82,18 @@ pub fn stabilisation_svg(
     let green = RGBColor(44, 160, 44);
     let blue = RGBColor(31, 119, 180);
     let grey = RGBColor(140, 140, 140);
+    let orange = RGBColor(255, 127, 14);
     let poles = &result.diagram.poles;
-    let status: Vec<PoleStatus> = (0..poles.len())
-        .map(|k| display_status(poles, &result.diagram.orders, k))
+    let status: Vec<PoleStatus> = poles
+        .iter()
+        .map(|p| match p.status {
+            PoleStatus::StableDamping => PoleStatus::StableFrequency,
+            s => s,
+        })
         .collect();
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (1100, 600)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (1200, 600)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| perr(path, e))?;
         let (main, side) = root.split_horizontally(880);
         let mut ch = ChartBuilder::on(&main)
@@ -170,21 +145,36 @@ pub fn stabilisation_svg(
             .map_err(|e| perr(path, e))?;
         ch.draw_series(sel(PoleStatus::StableFrequency).map(|p| Circle::new(p, 3, blue)))
             .map_err(|e| perr(path, e))?;
+        ch.draw_series(
+            sel(PoleStatus::StableVector).map(|p| TriangleMarker::new(p, 4, orange.filled())),
+        )
+        .map_err(|e| perr(path, e))?;
         ch.draw_series(sel(PoleStatus::Stable).map(|p| Circle::new(p, 3, green.filled())))
             .map_err(|e| perr(path, e))?;
         // legend beside the plot
         let font = ("sans-serif", 13).into_font().color(&BLACK);
-        let rows: [(&str, u8); 5] = [
-            ("stable: Δf < 0.5 %, Δζ < 5 %", 0),
-            ("stable in frequency only", 1),
-            ("unstable (or new)", 2),
-            ("identified mode", 3),
-            ("FRF sum (right axis, dB)", 4),
+        let t = &result.diagram.tolerances;
+        let rows: [(String, u8); 6] = [
+            (
+                format!(
+                    "stable: Δf < {} %, Δζ < {} %, MAC ≥ {}",
+                    (t.freq_tol * 1e4).round() / 1e2,
+                    (t.damping_tol * 1e4).round() / 1e2,
+                    t.min_mac
+                ),
+                0,
+            ),
+            ("stable in frequency and shape".into(), 5),
+            ("stable in frequency, not in shape".into(), 1),
+            ("new (not stable in frequency)".into(), 2),
+            ("identified mode".into(), 3),
+            ("FRF sum (right axis, dB)".into(), 4),
         ];
         for (i, (label, kind)) in rows.iter().enumerate() {
             let y = 70 + 22 * i as i32;
             let r = match kind {
                 0 => side.draw(&Circle::new((16, y), 4, green.filled())),
+                5 => side.draw(&TriangleMarker::new((16, y), 5, orange.filled())),
                 1 => side.draw(&Circle::new((16, y), 4, blue)),
                 2 => side.draw(&Cross::new((16, y), 3, grey.stroke_width(1))),
                 3 => side.draw(&PathElement::new(
@@ -197,7 +187,7 @@ pub fn stabilisation_svg(
                 )),
             };
             r.map_err(|e| perr(path, e))?;
-            side.draw(&Text::new(label.to_string(), (34, y - 7), font.clone()))
+            side.draw(&Text::new(label.clone(), (34, y - 7), font.clone()))
                 .map_err(|e| perr(path, e))?;
         }
         side.draw(&Text::new(
@@ -207,7 +197,7 @@ pub fn stabilisation_svg(
                 result.diagram.orders.first().copied().unwrap_or(0),
                 n_max as usize
             ),
-            (6, 70 + 22 * 6),
+            (6, 70 + 22 * 7),
             font.clone(),
         ))
         .map_err(|e| perr(path, e))?;

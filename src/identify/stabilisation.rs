@@ -2,17 +2,30 @@
 //! against the previous order, and clustered into modes.
 //!
 //! A pole is **physical** if `0 < ζ < ζ_max` and its natural frequency lies in the band. A
-//! physical pole at order `n` is **stable** if the previous order has a physical pole within
-//! `freq_tol` (relative) in frequency and `damping_tol` (relative) in damping. Physical modes
-//! keep their place as the order grows, while poles that only fit noise wander or come out
-//! unstable (negative damping: a property of the LSCF estimator noted by Guillaume et al.
-//! 2003 and Peeters et al. 2004, which is why its diagrams are clear).
+//! physical pole at order `n` is compared with the nearest physical pole of the previous order
+//! (the PolyMAX criteria, Peeters et al. 2004 §3, with their usual analyst tolerances as
+//! defaults: 0.5 % in frequency, 5 % in damping, MAC 0.98 of the shape vectors):
 //!
-//! **Clustering.** Starting from the highest order, each stable pole not yet taken seeds a
+//! * frequency within `freq_tol` (relative), else **new**;
+//! * damping within `damping_tol` (relative);
+//! * shape vector ([`Lscf::poles_and_shapes`]) with MAC ≥ `min_mac`.
+//!
+//! It is **stable** (`s`) when all three hold, **vector-stable** (`v`) when frequency and
+//! shape hold but the damping moved more. Both kinds make modes: damping is the least
+//! determined of the three (on the realistic draws of `realistic.rs`, the 95 % damping
+//! error of modes 4–20× over the floor is ~70 %, their frequency error 0.5 %), and on lightly
+//! damped peaks a line or two wide it drifts by tens of percent between orders while
+//! frequency and shape stay put (the measured free–free beam of `tests/data/uff`, ζ ≈ 0.02 %
+//! at 1 Hz lines). Physical modes keep their place and shape as the order grows, while poles
+//! that only fit noise wander, change shape or come out unstable (negative damping: a
+//! property of the LSCF estimator noted by Guillaume et al. 2003 and Peeters et al. 2004,
+//! which is why its diagrams are clear).
+//!
+//! **Clustering.** Starting from the highest order, each `s` or `v` pole not yet taken seeds a
 //! cluster that collects, at every other order, the nearest stable pole within
 //! `cluster_tol` in frequency (each pole joins at most one cluster). A cluster with at least
 //! `min_stable` members is a mode; its estimate is the median of its members' frequencies
-//! and damping ratios.
+//! and damping ratios (of its `s` members where it has a few).
 
 use super::lscf::{pole_damping, pole_freq_hz, Lscf};
 use super::IdentifyError;
@@ -25,9 +38,14 @@ use serde::Serialize;
 pub enum PoleStatus {
     /// Physical, but not stable in frequency.
     New,
-    /// Stable in frequency, not in damping.
+    /// Stable in frequency only (the literature's `f`).
     StableFrequency,
-    /// Stable in frequency and damping.
+    /// Stable in frequency and damping, not in shape (`d`).
+    StableDamping,
+    /// Stable in frequency and shape, not in damping (`v`).
+    StableVector,
+    /// Stable in frequency, damping and shape (`s`); for a pole narrower than the line
+    /// spacing, in frequency and shape.
     Stable,
 }
 
@@ -42,6 +60,9 @@ pub struct DiagramPole {
     pub damping_ratio: f64,
     /// Stability against the previous order.
     pub status: PoleStatus,
+    /// MAC of its shape vector with the previous order's nearest pole (1 for one channel;
+    /// 0 for a new pole).
+    pub mac: f64,
 }
 
 /// The stabilisation diagram of one band.
@@ -55,6 +76,19 @@ pub struct StabilisationDiagram {
     pub orders: Vec<usize>,
     /// Physical poles of every order.
     pub poles: Vec<DiagramPole>,
+    /// The tolerances the statuses were judged by.
+    pub tolerances: Tolerances,
+}
+
+/// The stability tolerances of a diagram (see the module doc).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tolerances {
+    /// Relative frequency change between orders.
+    pub freq_tol: f64,
+    /// Relative damping change between orders.
+    pub damping_tol: f64,
+    /// Least MAC of the shape vectors between orders.
+    pub min_mac: f64,
 }
 
 /// Tolerances of the stabilisation check and the clustering.
@@ -62,9 +96,22 @@ pub struct StabilisationDiagram {
 pub(crate) struct StabilityRules {
     pub freq_tol: f64,
     pub damping_tol: f64,
+    /// Least MAC of the shape vectors between orders.
+    pub min_mac: f64,
     pub max_damping: f64,
     pub cluster_tol: f64,
     pub min_stable: usize,
+}
+
+impl StabilityRules {
+    /// The tolerances a diagram records.
+    pub fn tolerances(&self) -> Tolerances {
+        Tolerances {
+            freq_tol: self.freq_tol,
+            damping_tol: self.damping_tol,
+            min_mac: self.min_mac,
+        }
+    }
 }
 
 /// A cluster of stable poles: one mode.
@@ -84,29 +131,22 @@ pub(crate) fn diagram(
     rules: &StabilityRules,
 ) -> Result<StabilisationDiagram, IdentifyError> {
     let mut poles = Vec::new();
-    let mut prev: Vec<(f64, f64)> = Vec::new();
+    let mut prev: Vec<(f64, f64, Vec<Complex64>)> = Vec::new();
     for &n in orders {
-        let s: Vec<Complex64> = lscf.poles(n)?;
-        let phys: Vec<(f64, f64)> = s
-            .iter()
-            .map(|&p| (pole_freq_hz(p), pole_damping(p)))
-            .filter(|&(f, z)| z > 0.0 && z < rules.max_damping && f >= band.0 && f <= band.1)
+        let phys: Vec<(f64, f64, Vec<Complex64>)> = lscf
+            .poles_and_shapes(n)?
+            .into_iter()
+            .map(|(p, v)| (pole_freq_hz(p), pole_damping(p), v))
+            .filter(|(f, z, _)| *z > 0.0 && *z < rules.max_damping && *f >= band.0 && *f <= band.1)
             .collect();
-        for &(f, z) in &phys {
-            let near = prev
-                .iter()
-                .filter(|(fp, _)| ((f - fp) / fp).abs() < rules.freq_tol)
-                .min_by(|a, b| (a.0 - f).abs().total_cmp(&(b.0 - f).abs()));
-            let status = match near {
-                None => PoleStatus::New,
-                Some(&(_, zp)) if ((z - zp) / zp).abs() < rules.damping_tol => PoleStatus::Stable,
-                Some(_) => PoleStatus::StableFrequency,
-            };
+        for (f, z, v) in &phys {
+            let (status, mac) = status(rules, (*f, *z, v), &prev);
             poles.push(DiagramPole {
                 order: n,
-                freq_hz: f,
-                damping_ratio: z,
+                freq_hz: *f,
+                damping_ratio: *z,
                 status,
+                mac,
             });
         }
         prev = phys;
@@ -116,15 +156,48 @@ pub(crate) fn diagram(
         to_hz: band.1,
         orders: orders.to_vec(),
         poles,
+        tolerances: rules.tolerances(),
     })
 }
+
+/// The status of a pole `(f, ζ, shape)` against the physical poles `prev` of the previous
+/// order, and the MAC with the nearest of them.
+fn status(
+    rules: &StabilityRules,
+    (f, z, v): (f64, f64, &[Complex64]),
+    prev: &[(f64, f64, Vec<Complex64>)],
+) -> (PoleStatus, f64) {
+    let near = prev
+        .iter()
+        .filter(|(fp, _, _)| ((f - fp) / fp).abs() < rules.freq_tol)
+        .min_by(|a, b| (a.0 - f).abs().total_cmp(&(b.0 - f).abs()));
+    let Some((_, zp, vp)) = near else {
+        return (PoleStatus::New, 0.0);
+    };
+    let damping = ((z - zp) / zp).abs() < rules.damping_tol;
+    let mac = super::mac(v, vp);
+    let shape = mac >= rules.min_mac;
+    let s = match (damping, shape) {
+        (true, true) => PoleStatus::Stable,
+        (false, true) => PoleStatus::StableVector,
+        (true, false) => PoleStatus::StableDamping,
+        (false, false) => PoleStatus::StableFrequency,
+    };
+    (s, mac)
+}
+
+/// A mode's frequency and damping are the medians of its fully stable (`s`) poles when it has
+/// at least this many, else of all its poles: vector-stable poles carry the drifting damping
+/// (on two modes 2 % apart, `tests/identify_lscf.rs`, the median of all gave 3.8 % damping
+/// error, of the `s` poles 3.2 %).
+const MIN_FULLY_STABLE: usize = 3;
 
 /// Cluster the stable poles of `d` into modes, ascending in frequency.
 pub(crate) fn cluster(d: &StabilisationDiagram, rules: &StabilityRules) -> Vec<Cluster> {
     let stable: Vec<&DiagramPole> = d
         .poles
         .iter()
-        .filter(|p| p.status == PoleStatus::Stable)
+        .filter(|p| matches!(p.status, PoleStatus::Stable | PoleStatus::StableVector))
         .collect();
     let mut taken = vec![false; stable.len()];
     let mut order_desc: Vec<usize> = (0..stable.len()).collect();
@@ -160,8 +233,19 @@ pub(crate) fn cluster(d: &StabilisationDiagram, rules: &StabilityRules) -> Vec<C
             }
         }
         if members.len() >= rules.min_stable {
-            let mut f: Vec<f64> = members.iter().map(|&i| stable[i].freq_hz).collect();
-            let mut z: Vec<f64> = members.iter().map(|&i| stable[i].damping_ratio).collect();
+            // the estimate from the fully stable members where there are a few, else all
+            let full: Vec<usize> = members
+                .iter()
+                .copied()
+                .filter(|&i| stable[i].status == PoleStatus::Stable)
+                .collect();
+            let est = if full.len() >= MIN_FULLY_STABLE {
+                &full
+            } else {
+                &members
+            };
+            let mut f: Vec<f64> = est.iter().map(|&i| stable[i].freq_hz).collect();
+            let mut z: Vec<f64> = est.iter().map(|&i| stable[i].damping_ratio).collect();
             out.push(Cluster {
                 freq_hz: super::noise::median(&mut f),
                 damping_ratio: super::noise::median(&mut z),
@@ -183,7 +267,42 @@ mod tests {
             freq_hz: f,
             damping_ratio: z,
             status: PoleStatus::Stable,
+            mac: 1.0,
         }
+    }
+
+    /// The four stability classes of the literature (Peeters et al. 2004): frequency within
+    /// 0.5 % decides "new"; then damping within 5 % and MAC ≥ 0.98 give s / v / d / f.
+    #[test]
+    fn status_by_frequency_damping_and_shape() {
+        let rules = StabilityRules {
+            freq_tol: 0.005,
+            damping_tol: 0.05,
+            min_mac: 0.98,
+            max_damping: 0.2,
+            cluster_tol: 0.005,
+            min_stable: 3,
+        };
+        let c = |re: f64, im: f64| Complex64::new(re, im);
+        let shape = vec![c(1.0, 0.0), c(0.5, 0.0)];
+        let prev = vec![(100.0, 0.01, shape.clone())];
+        let turned = vec![c(0.5, 0.0), c(-1.0, 0.0)]; // orthogonal: MAC 0
+        let cases = [
+            ((100.2, 0.0102, shape.clone()), PoleStatus::Stable),
+            ((100.2, 0.0102, turned.clone()), PoleStatus::StableDamping),
+            ((100.2, 0.013, shape.clone()), PoleStatus::StableVector),
+            ((100.2, 0.013, turned.clone()), PoleStatus::StableFrequency),
+            ((100.6, 0.01, shape.clone()), PoleStatus::New),
+        ];
+        for ((f, z, v), want) in cases {
+            let (got, mac) = status(&rules, (f, z, &v), &prev);
+            assert_eq!(got, want, "{f} {z} {v:?} (MAC {mac})");
+        }
+        // the same shape times any complex factor is the same shape
+        let scaled: Vec<Complex64> = shape.iter().map(|x| x * c(-0.3, 2.0)).collect();
+        let (got, mac) = status(&rules, (100.2, 0.0102, &scaled), &prev);
+        assert_eq!(got, PoleStatus::Stable);
+        assert!((mac - 1.0).abs() < 1e-12);
     }
 
     #[test]
@@ -199,10 +318,16 @@ mod tests {
             to_hz: 200.0,
             orders: (4..12).collect(),
             poles,
+            tolerances: Tolerances {
+                freq_tol: 0.01,
+                damping_tol: 0.05,
+                min_mac: 0.98,
+            },
         };
         let rules = StabilityRules {
             freq_tol: 0.01,
             damping_tol: 0.05,
+            min_mac: 0.98,
             max_damping: 0.2,
             cluster_tol: 0.005,
             min_stable: 4,
