@@ -50,15 +50,31 @@ pub struct MeasuredMode {
     /// (identified from FRFs; empty for a modal table): the amplitude features.
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub residues: BTreeMap<String, Residue>,
+    /// The mode's complex residue per channel pair on every channel where it shows (identified
+    /// from FRFs; empty for a modal table): over the outputs of one input, the mode's shape
+    /// there times the input's participation, for the MAC of [`super::pairing`].
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub shape_residues: BTreeMap<String, Residue>,
 }
 
-/// A measured residue magnitude and its relative uncertainty.
+/// A measured residue (magnitude, phase) and the relative uncertainty of its magnitude.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Residue {
     /// `|A|` of the pole-residue form `H = Σ A/(iω − s) + Ā/(iω − s̄)` (the FRF's unit × rad/s).
     pub abs: f64,
     /// Relative standard uncertainty of `|A|` from the identification.
     pub rel_sigma: f64,
+    /// `arg A` \[rad\] (of the FRF as measured: a mobility's or accelerance's residue is `s`
+    /// or `s²` times the receptance's).
+    pub phase_rad: f64,
+}
+
+impl Residue {
+    /// The complex residue `A`.
+    #[must_use]
+    pub fn complex(&self) -> num_complex::Complex64 {
+        num_complex::Complex64::from_polar(self.abs, self.phase_rad)
+    }
 }
 
 /// Measured modes, with the channel pairs and the band they come from.
@@ -156,6 +172,11 @@ pub struct ModelMode {
     /// Residue magnitude `|A|` per channel pair (as [`Residue::abs`]); NaN where the model's
     /// modes have no partial fractions.
     pub residues: BTreeMap<String, f64>,
+    /// Complex residue `A` per channel pair (as [`Residue::complex`], the FRF's own derivative
+    /// order; [`crate::linear::ModalAnalysis::mode_residues`]); NaN where the model's modes
+    /// have no partial fractions; empty for a partner that is not a model's mode.
+    #[serde(skip)]
+    pub complex_residues: BTreeMap<String, num_complex::Complex64>,
 }
 
 impl ModelMode {
@@ -194,28 +215,33 @@ pub fn model_modes(
             let n = a.modes.len();
             let mut vis: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); n];
             let mut res: Vec<BTreeMap<String, f64>> = vec![BTreeMap::new(); n];
+            let mut cres: Vec<BTreeMap<String, num_complex::Complex64>> = vec![BTreeMap::new(); n];
             // visibility: the mode's own term at its resonance over the whole FRF there (a
             // mode that makes up most of the response at its frequency shows as a peak,
             // whatever the level of the FRF elsewhere in the band); residues from the same
             // partial fractions
             for (key, i, o) in &parsed {
-                let (r, v) = sys.mode_residues_and_visibility(&a, i, o)?;
+                let r = sys.channel_mode_residues(&a, i, o)?;
                 for k in 0..n {
-                    vis[k].insert(key.clone(), v[k]);
-                    res[k].insert(key.clone(), r[k]);
+                    vis[k].insert(key.clone(), r.visibility[k]);
+                    res[k].insert(key.clone(), r.abs[k]);
+                    cres[k].insert(key.clone(), r.complex[k]);
                 }
             }
             Ok(a.modes
                 .iter()
-                .zip(vis.into_iter().zip(res))
-                .map(|(m, (visibility, residues))| ModelMode {
-                    freq_hz: m.freq_hz,
-                    damping_ratio: m.damping_ratio,
-                    dominant: m.dominant.clone(),
-                    parts: m.parts.clone(),
-                    visibility,
-                    residues,
-                })
+                .zip(vis.into_iter().zip(res).zip(cres))
+                .map(
+                    |(m, ((visibility, residues), complex_residues))| ModelMode {
+                        freq_hz: m.freq_hz,
+                        damping_ratio: m.damping_ratio,
+                        dominant: m.dominant.clone(),
+                        parts: m.parts.clone(),
+                        visibility,
+                        residues,
+                        complex_residues,
+                    },
+                )
                 .collect())
         })
         .collect()

@@ -275,6 +275,8 @@ pub(crate) fn as_partner(m: &MeasuredMode) -> ModelMode {
         parts: BTreeMap::new(),
         visibility,
         residues: m.residues.iter().map(|(k, r)| (k.clone(), r.abs)).collect(),
+        // no shapes: the levels are paired by frequency and visibility as before
+        complex_residues: BTreeMap::new(),
     }
 }
 
@@ -292,6 +294,7 @@ mod tests {
             visibility: BTreeMap::new(),
             level: Some(level),
             residues: BTreeMap::new(),
+            shape_residues: BTreeMap::new(),
         }
     }
 

@@ -29,6 +29,7 @@ pub(super) fn findings(prob: &Problem<'_>, e0: &Evaluation, e1: &Evaluation) -> 
                 measured_damping: m.damping_ratio,
                 model_damping: b.map(|x| x.damping_ratio),
                 dominant: b.map(|x| x.dominant.clone()),
+                mac: b.and_then(|x| super::pairing::mac(m, x)),
                 parts: b.map(|x| x.parts.clone()).unwrap_or_default(),
             });
             k += 1;

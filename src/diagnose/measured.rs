@@ -154,6 +154,7 @@ pub fn load(paths: &[PathBuf], opts: &IdentifyOptions) -> Result<MeasuredModes, 
                     visibility: BTreeMap::new(),
                     level,
                     residues: BTreeMap::new(),
+                    shape_residues: BTreeMap::new(),
                 });
             }
         } else {
@@ -240,6 +241,7 @@ pub fn from_frf_rows(
                     .collect(),
                 level,
                 residues: residues(m, sigma, typical),
+                shape_residues: shape_residues(m, sigma, typical),
             });
         }
     }
@@ -288,36 +290,58 @@ pub fn identified_freq_sigma(m: &identify::IdentifiedMode, typical: f64) -> f64 
 pub const RESIDUE_MIN_PEAK_OVER_FLOOR: f64 = 10.0;
 
 /// Identified mode `m`'s residues on the channels where it shows clearly
-/// ([`RESIDUE_MIN_PEAK_OVER_FLOOR`]), each with its relative uncertainty: the noise's share
-/// of its peak (`2/(peak/floor)`), widened where the frequency's σ `freq_sigma`
-/// ([`identified_freq_sigma`]) is (a mode that may be merged with a neighbour shares its
-/// residue with it) by that widening over the typical damping (a shift of one half-power
-/// half-width makes the residue uncertain by about its own size).
+/// ([`RESIDUE_MIN_PEAK_OVER_FLOOR`]), each with its relative uncertainty
+/// ([`residue_of`]): the amplitude features.
 fn residues(
     m: &identify::IdentifiedMode,
     freq_sigma: f64,
     typical: f64,
 ) -> BTreeMap<String, super::features::Residue> {
+    m.channels
+        .iter()
+        .filter(|c| c.peak_over_floor >= RESIDUE_MIN_PEAK_OVER_FLOOR)
+        .filter_map(|c| residue_of(c, freq_sigma, typical).map(|r| (c.channel.clone(), r)))
+        .collect()
+}
+
+/// Identified mode `m`'s complex residues on every channel where it shows (the
+/// identification's `shows`), for the MAC pairing ([`super::pairing`]).
+fn shape_residues(
+    m: &identify::IdentifiedMode,
+    freq_sigma: f64,
+    typical: f64,
+) -> BTreeMap<String, super::features::Residue> {
+    m.channels
+        .iter()
+        .filter_map(|c| residue_of(c, freq_sigma, typical).map(|r| (c.channel.clone(), r)))
+        .collect()
+}
+
+/// The residue of channel participation `c` if the mode shows there and the residue is a
+/// finite, non-zero number, with the relative uncertainty of its magnitude: the noise's share
+/// of its peak (`2/(peak/floor)`), widened where the frequency's σ `freq_sigma`
+/// ([`identified_freq_sigma`]) is (a mode that may be merged with a neighbour shares its
+/// residue with it) by that widening over the typical damping (a shift of one half-power
+/// half-width makes the residue uncertain by about its own size).
+fn residue_of(
+    c: &identify::ChannelParticipation,
+    freq_sigma: f64,
+    typical: f64,
+) -> Option<super::features::Residue> {
+    let ok =
+        c.shows && c.residue_abs.is_finite() && c.residue_abs > 0.0 && c.residue_phase.is_finite();
+    if !ok {
+        return None;
+    }
     let widen = (freq_sigma.powi(2) - IDENTIFIED_FREQ_SIGMA.powi(2))
         .max(0.0)
         .sqrt();
     let merged = if typical > 0.0 { widen / typical } else { 0.0 };
-    m.channels
-        .iter()
-        .filter(|c| {
-            c.shows
-                && c.peak_over_floor >= RESIDUE_MIN_PEAK_OVER_FLOOR
-                && c.residue_abs.is_finite()
-                && c.residue_abs > 0.0
-        })
-        .map(|c| {
-            let r = super::features::Residue {
-                abs: c.residue_abs,
-                rel_sigma: (2.0 / c.peak_over_floor).hypot(merged),
-            };
-            (c.channel.clone(), r)
-        })
-        .collect()
+    Some(super::features::Residue {
+        abs: c.residue_abs,
+        rel_sigma: (2.0 / c.peak_over_floor).hypot(merged),
+        phase_rad: c.residue_phase,
+    })
 }
 
 /// The modal-table CSV text of measured modes (what `feeddrive synth --format modal` writes),

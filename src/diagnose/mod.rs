@@ -254,6 +254,11 @@ pub struct Finding {
     pub model_damping: Option<f64>,
     /// Dominant motion of the baseline partner.
     pub dominant: Option<String>,
+    /// MAC of the measured mode's shape with the baseline partner's, where the data allow it
+    /// and the pairing used it (two or more outputs of one input where the mode shows,
+    /// [`pairing::mac`]); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mac: Option<f64>,
     /// Kinetic-energy shares of the baseline partner (empty: no partner), for following a
     /// mode branch across positions.
     #[serde(skip)]

@@ -256,12 +256,24 @@ pub fn markdown(d: &Diagnosis) -> String {
     for l in &d.located {
         let _ = writeln!(s, "* {l}");
     }
-    let _ = writeln!(s, "\n| position [mm] | mode | measured [Hz] | baseline [Hz] | error | σ | updated [Hz] | error after | measured ζ | model ζ | motion |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+    // a MAC column only where the pairing compared shapes (several outputs of one input)
+    let with_mac = d.findings.iter().any(|f| f.mac.is_some());
+    let (mac_head, mac_rule) = if with_mac {
+        (" MAC |", "---|")
+    } else {
+        ("", "")
+    };
+    let _ = writeln!(s, "\n| position [mm] | mode | measured [Hz] | baseline [Hz] | error | σ | updated [Hz] | error after | measured ζ | model ζ | motion |{mac_head}");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|{mac_rule}");
     for f in &d.findings {
+        let mac = match (with_mac, f.mac) {
+            (false, _) => String::new(),
+            (true, Some(v)) => format!(" {v:.3} |"),
+            (true, None) => " — |".to_string(),
+        };
         let _ = writeln!(
             s,
-            "| {:.0} | {} | {:.2} | {} | {} % | {:+.1} | {} | {} % | {} | {} | {} |",
+            "| {:.0} | {} | {:.2} | {} | {} % | {:+.1} | {} | {} % | {} | {} | {} |{mac}",
             f.position_m * 1e3,
             f.mode,
             f.measured_hz,

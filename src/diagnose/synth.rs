@@ -198,6 +198,7 @@ pub fn synthesize(
                 visibility: BTreeMap::new(),
                 level: None,
                 residues: BTreeMap::new(),
+                shape_residues: BTreeMap::new(),
             });
         }
     }

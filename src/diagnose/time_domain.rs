@@ -230,6 +230,7 @@ fn simulated_freq(
         visibility: BTreeMap::new(),
         level: None,
         residues: BTreeMap::new(),
+        shape_residues: BTreeMap::new(),
     };
     let partners: Vec<ModelMode> = sim.modes.iter().map(as_partner).collect();
     Ok(pair(&[&m], &partners, &[None])[0].map(|j| partners[j].freq_hz))

@@ -11,6 +11,18 @@ use super::{Channel, LinearError, LinearSystem, ModalAnalysis};
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
+/// The residues of each listed mode of a [`ModalAnalysis`] in one FRF
+/// ([`ModalAnalysis::mode_residues`]), one entry per mode.
+#[derive(Debug, Clone)]
+pub struct ModeResidues {
+    /// `|A|` (the FRF's unit × rad/s); NaN without partial fractions.
+    pub abs: Vec<f64>,
+    /// `A = r·s^order` of the pole-residue form; NaN without partial fractions.
+    pub complex: Vec<Complex64>,
+    /// Visibility (as [`ModalAnalysis::mode_visibility`]).
+    pub visibility: Vec<f64>,
+}
+
 impl ModalAnalysis {
     /// FRF of reduced output row `c_r` (derivative order `order`) to reduced input row `b_r` at
     /// `freqs_hz`.
@@ -140,6 +152,22 @@ impl ModalAnalysis {
         c_r: &DVector<f64>,
         order: u8,
     ) -> Result<(Vec<f64>, Vec<f64>), LinearError> {
+        self.mode_residues(b_r, c_r, order)
+            .map(|r| (r.abs, r.visibility))
+    }
+
+    /// Each listed mode's residue in the FRF of `c_r` to `b_r` (derivative order `order`),
+    /// magnitude and complex, with its visibility: what
+    /// [`ModalAnalysis::residues_and_visibility`] gives, plus the complex residue
+    /// `A_j = r_j·s_j^order` of the pole-residue form `H = Σ A/(iω − s) + Ā/(iω − s̄)` (the
+    /// limit of `(iω − s_j)·H` at `s_j`; its magnitude is `|A|`), whose phase a mode-shape
+    /// comparison (MAC) needs. NaN without partial fractions.
+    pub fn mode_residues(
+        &self,
+        b_r: &DVector<f64>,
+        c_r: &DVector<f64>,
+        order: u8,
+    ) -> Result<ModeResidues, LinearError> {
         let (peaks, res) = self.peaks_and_residues(b_r, c_r, order);
         let abs = self
             .modes
@@ -149,6 +177,16 @@ impl ModalAnalysis {
                 res.as_ref().map_or(f64::NAN, |r| {
                     r[m.index].norm() * s.norm().powi(i32::from(order))
                 })
+            })
+            .collect();
+        let nan = Complex64::new(f64::NAN, f64::NAN);
+        let complex = self
+            .modes
+            .iter()
+            .map(|m| {
+                let s = self.s[m.index];
+                res.as_ref()
+                    .map_or(nan, |r| r[m.index] * s.powi(i32::from(order)))
             })
             .collect();
         let fd: Vec<f64> = self
@@ -172,12 +210,16 @@ impl ModalAnalysis {
                 .map(|h| h.norm())
                 .collect(),
         };
-        let vis = peaks
+        let visibility = peaks
             .iter()
             .zip(h)
             .map(|(p, h)| (p / h.max(1e-300)).min(1.0))
             .collect();
-        Ok((abs, vis))
+        Ok(ModeResidues {
+            abs,
+            complex,
+            visibility,
+        })
     }
 
     fn peaks_and_residues(
@@ -239,6 +281,18 @@ impl LinearSystem {
         let b = self.reduce_row(&input.row(self)?);
         let c = self.reduce_row(&output.row(self)?);
         modal.residues_and_visibility(&b, &c, output.order())
+    }
+
+    /// [`ModalAnalysis::mode_residues`] for a channel pair.
+    pub fn channel_mode_residues(
+        &self,
+        modal: &ModalAnalysis,
+        input: &Channel,
+        output: &Channel,
+    ) -> Result<ModeResidues, LinearError> {
+        let b = self.reduce_row(&input.row(self)?);
+        let c = self.reduce_row(&output.row(self)?);
+        modal.mode_residues(&b, &c, output.order())
     }
 
     /// [`ModalAnalysis::mode_peaks`] for a channel pair.

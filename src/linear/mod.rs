@@ -33,5 +33,6 @@ pub use branches::{
 };
 pub use channels::{frf_unit, Channel, ChannelError, Quantity};
 pub use elastic_lag::{ElasticLag, ElasticLagTable};
+pub use frf::ModeResidues;
 pub use modes::{ModalAnalysis, Mode, AXIAL_TORSIONAL_CHAIN, DIRECTIONS, DOMINANT_LABELS};
 pub use sweep::frequency_lines;
