@@ -55,7 +55,7 @@ fn identified_shapes_match_the_model_shapes() {
     let truth = features::modes_of(&samples::default_drive(), &[0.2], &channels, spec.band_hz)
         .unwrap()
         .remove(0);
-    let mut compared = 0;
+    let (mut compared, mut accel) = (0, 0);
     for id in &m.modes {
         let Some(t) = truth
             .iter()
@@ -75,6 +75,7 @@ fn identified_shapes_match_the_model_shapes() {
                     model
                 );
                 compared += 1;
+                accel += usize::from(key.ends_with(".accel.y"));
             }
         }
         if let Some(v) = pairing::mac(id, t) {
@@ -86,6 +87,7 @@ fn identified_shapes_match_the_model_shapes() {
         }
     }
     assert!(compared >= 4, "only {compared} residues compared");
+    assert!(accel >= 2, "only {accel} accelerance residues compared");
 }
 
 /// On FRFs of a common reference with a hidden payload (5 kg, clear), measured modes carry
@@ -139,6 +141,9 @@ fn a_payload_is_named_from_common_reference_frfs_with_mac_pairing() {
         .filter(|f| f["mac"].is_number())
         .count();
     assert_eq!(with_mac, macs.len());
+    // and the report's table has a MAC column
+    let md = feeddrive::diagnose::report::markdown(&d);
+    assert!(md.contains("| motion | MAC |"), "{md}");
 }
 
 /// Driving points of different inputs (the default channels): no mode has a shape group, and
@@ -183,4 +188,6 @@ fn driving_points_of_different_inputs_pair_exactly_as_before() {
     assert!(d.findings.iter().all(|f| f.mac.is_none()));
     let j = serde_json::to_value(&d).unwrap();
     assert!(j["findings"][0].get("mac").is_none());
+    let md = feeddrive::diagnose::report::markdown(&d);
+    assert!(md.contains("| motion |\n") && !md.contains("MAC"), "{md}");
 }
