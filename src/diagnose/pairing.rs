@@ -80,6 +80,19 @@ pub fn shape_groups(m: &MeasuredMode) -> Vec<ShapeGroup> {
     let Some(zeta) = m.damping_ratio else {
         return vec![];
     };
+    // cheap first (this runs at every evaluation): does any input have two outputs?
+    let inputs: Vec<&str> = m
+        .shape_residues
+        .keys()
+        .filter_map(|k| k.split_once('→').map(|(i, _)| i))
+        .collect();
+    if !inputs
+        .iter()
+        .enumerate()
+        .any(|(a, i)| inputs[..a].contains(i))
+    {
+        return vec![];
+    }
     let mut by_input: BTreeMap<&str, ShapeGroup> = BTreeMap::new();
     for (key, r) in &m.shape_residues {
         let Some((input, output)) = key.split_once('→') else {
@@ -108,8 +121,8 @@ pub fn shape_groups(m: &MeasuredMode) -> Vec<ShapeGroup> {
 }
 
 /// MAC of group `g`'s measured shape with model mode `j`'s receptance residues on the same
-/// channels ([`crate::identify::mac`]); None if the model lacks a finite residue on one of
-/// them.
+/// channels ([`crate::identify::mac`], at most 1); None if the model lacks a finite residue on
+/// one of them (or the MAC is not a number).
 fn group_mac(g: &ShapeGroup, j: &ModelMode) -> Option<f64> {
     let model: Option<Vec<Complex64>> = g
         .keys
@@ -117,7 +130,8 @@ fn group_mac(g: &ShapeGroup, j: &ModelMode) -> Option<f64> {
         .zip(&g.orders)
         .map(|(k, &n)| receptance(*j.complex_residues.get(k)?, j.freq_hz, j.damping_ratio, n))
         .collect();
-    Some(crate::identify::mac(&g.shape, &model?))
+    let v = crate::identify::mac(&g.shape, &model?);
+    v.is_finite().then(|| v.min(1.0))
 }
 
 /// The MACs of `groups` with model mode `j`, per usable group.

@@ -278,9 +278,8 @@ impl LinearSystem {
         input: &Channel,
         output: &Channel,
     ) -> Result<(Vec<f64>, Vec<f64>), LinearError> {
-        let b = self.reduce_row(&input.row(self)?);
-        let c = self.reduce_row(&output.row(self)?);
-        modal.residues_and_visibility(&b, &c, output.order())
+        self.channel_mode_residues(modal, input, output)
+            .map(|r| (r.abs, r.visibility))
     }
 
     /// [`ModalAnalysis::mode_residues`] for a channel pair.
