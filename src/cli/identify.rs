@@ -31,14 +31,13 @@ pub struct Args {
     pub poles: Vec<f64>,
     /// Stabilisation: a pole is stable in frequency if it moved less than this fraction since
     /// the previous order.
-    #[arg(long, default_value_t = 0.005)]
+    #[arg(long, default_value_t = 0.01)]
     pub freq_tol: f64,
-    /// Stabilisation: … in damping if its damping ratio moved less than this fraction (not
-    /// checked for a pole narrower than the line spacing) …
-    #[arg(long, default_value_t = 0.05)]
+    /// Stabilisation: … in damping if its damping ratio moved less than this fraction …
+    #[arg(long, default_value_t = 0.2)]
     pub damping_tol: f64,
     /// Stabilisation: … and in shape if the MAC of its vector over the channels with the
-    /// previous order's is at least this.
+    /// previous order's is at least this. (The diagram's markers use 0.5 %, 5 %, 0.98.)
     #[arg(long, default_value_t = 0.98)]
     pub min_mac: f64,
     /// The FRFs were measured with an exponential window of this time constant [s]: remove

@@ -13,8 +13,10 @@
 //! 2. **LSCF** (`lscf.rs`) per sub-band: the multi-FRF, common-denominator, z-domain,
 //!    real-coefficient least-squares complex-frequency-domain estimator (PolyMAX's first stage)
 //!    with reduced normal equations, at orders `2..=max_order`; poles from the companion matrix.
-//! 3. **Stabilisation** (`stabilisation.rs`): poles stable in frequency and damping between
-//!    consecutive orders, physical (`0 < ζ < ζ_max`, in the band), clustered into modes.
+//! 3. **Stabilisation** (`stabilisation.rs`): poles stable in frequency, damping and shape
+//!    (MAC of their LSCF shape vectors) between consecutive orders, physical
+//!    (`0 < ζ < ζ_max`, in the band), clustered into modes; where a channel's fit stays far
+//!    above its noise, the order rises ([`identify_position`]).
 //! 4. **Residual modes** (`augment.rs`): where the fit stays above the noise, poles are added
 //!    and the sub-band's poles refined by variable projection, until it is at the noise or
 //!    nothing more can be added; what is left becomes a [`PositionModal::warnings`] entry.
@@ -25,8 +27,8 @@
 //!    real-part extrema of paper 000 Eqs. 4–5, flagged where they disagree.
 //!
 //! Measured on random realistic draws (`realistic`, issue 10: floor, flat damping, close pairs
-//! with 100× visibility differences), 50 seeds: 96.4 % of the modes ≥ 4× the floor found,
-//! 0.06 spurious per draw (`docs/identify_vs_sdypy.md`, next to sdypy-EMA).
+//! with 100× visibility differences), 50 seeds: 96.1 % of the modes ≥ 4× the floor found,
+//! 0.10 spurious per draw (`docs/identify_vs_sdypy.md`, next to sdypy-EMA).
 //!
 //! After the identification (issue 14): [`mode_shapes`] gives complex shapes per measured DOF
 //! (unit modal mass from a driving point), [`mac`], autoMAC, [`mpc`] and [`mpd_deg`];
@@ -97,7 +99,7 @@ pub use modal_table::{modal_table_csv, modal_table_rows, read_modal_table, Modal
 pub(crate) use noise::median;
 pub use noise::{estimate as estimate_noise, NoiseModel};
 pub use options::{IdentifyOptions, Weighting};
-pub use plot::{mac_svg, stabilisation_svg};
+pub use plot::{mac_svg, stabilisation_svg, DISPLAY_TOLERANCES};
 pub use select::{correct_exponential_window, keep_nearest_modes};
 pub use shapes::{mac, mode_shapes, mpc, mpd_deg, shapes_table, ModalShapes, ModeShape};
 pub use stabilisation::{DiagramPole, PoleStatus, StabilisationDiagram, Tolerances};

@@ -238,10 +238,14 @@ pub fn identify_position(
     while worst_fit(&best) > RAISE_ORDER_ABOVE && order < limit && idle < RAISE_ORDER_IDLE {
         order = (order + order / 2).min(limit);
         // a higher order that the lines or the numerics do not allow is no better result
+        // a mode needs as many stable orders as at the first attempt, not a fraction of the
+        // raised count (a mode near the band's edge is stable over a fixed range of orders)
+        let base = (opts.max_order - 1) as f64 / (order - 1) as f64;
         let Ok(next) = identify_at_order(
             data,
             &IdentifyOptions {
                 max_order: order,
+                min_stable_fraction: opts.min_stable_fraction * base,
                 ..opts.clone()
             },
         ) else {
@@ -268,10 +272,13 @@ pub fn identify_position(
 }
 
 /// The order is raised when the worst channel's `rms_over_noise` over the whole band is above
-/// this: a misfit the residual modes of `augment.rs` did not mend. On the realistic draws
-/// (`realistic.rs`) a local misfit leaves a channel at 1.5–7× and no raised order helped
-/// there in 20 draws (it only tripled the time); the measured beam at order 40 is at 380–720×.
-pub const RAISE_ORDER_ABOVE: f64 = 3.0;
+/// this: a model order short everywhere, not a local misfit that the residual modes of
+/// `augment.rs` mend or warn of. Measured: the beam of `tests/data/uff` at order 40 is at
+/// 380–720×; the realistic draws of `realistic.rs` at 1–7× (no raised order helped there in 20
+/// draws, it tripled the time); time-domain data of a backlash (`tests/diagnose_levels.rs`,
+/// a nonlinear drive) at 11×, where a raised order fits the distortion with modes that are not
+/// there.
+pub const RAISE_ORDER_ABOVE: f64 = 20.0;
 /// A raised order is kept only if it lowers the worst channel's `rms_over_noise` by this
 /// fraction at least.
 pub const RAISE_ORDER_GAIN: f64 = 0.1;
@@ -352,6 +359,7 @@ fn identify_at_order(
         freq_tol: opts.freq_tol,
         damping_tol: opts.damping_tol,
         min_mac: opts.min_mac,
+        line_spacing_hz: df,
         max_damping: opts.max_damping,
         cluster_tol: opts.cluster_tol,
         min_stable: ((opts.min_stable_fraction * orders.len() as f64).ceil() as usize).max(3),

@@ -36,13 +36,21 @@ pub struct IdentifyOptions {
     /// [`identify_position`](super::identify_position).
     pub order_limit: usize,
     /// A pole is stable if its frequency changed by less than this (relative) since the
-    /// previous order (default: 0.005, the usual PolyMAX tolerance) …
+    /// previous order (default: 0.01) …
     pub freq_tol: f64,
-    /// … its damping ratio by less than this (relative; default: 0.05; waived for a pole
-    /// narrower than the line spacing, whose damping the data do not resolve) …
+    /// … its damping ratio by less than this (relative; default: 0.2) …
     pub damping_tol: f64,
     /// … and the MAC of its shape vector over the channels with the previous order's is at
-    /// least this (default: 0.98; always 1 with one channel).
+    /// least this (default: 0.98; not checked with one channel).
+    ///
+    /// These are the tolerances of the automatic selection. The diagram's markers use the
+    /// analysts' 0.5 % / 5 % / 0.98 ([`super::DISPLAY_TOLERANCES`]). Measured against
+    /// selecting by those: on 20 realistic draws (`tests/identify_realistic.rs`) 0.5 % / 5 %
+    /// finds 96.2 % of the modes ≥ 4× the floor, these 97 %+; on time-domain data at two
+    /// excitation levels (`tests/diagnose_levels.rs`) 0.5 % / 5 % loses the friction's trend
+    /// (a mode paired with another between the levels) and the backlash (the time-domain
+    /// check finds no mode), because the damping of noisy single-channel estimates moves by
+    /// more than 5 % between orders.
     pub min_mac: f64,
     /// Largest physical damping ratio (default: 0.2).
     pub max_damping: f64,
@@ -77,8 +85,8 @@ impl Default for IdentifyOptions {
             band: None,
             max_order: 40,
             order_limit: 120,
-            freq_tol: 0.005,
-            damping_tol: 0.05,
+            freq_tol: 0.01,
+            damping_tol: 0.2,
             min_mac: 0.98,
             max_damping: 0.2,
             cluster_tol: 0.005,

@@ -13,6 +13,41 @@ fn perr(path: &Path, e: impl std::fmt::Display) -> ReportError {
     }
 }
 
+/// The tolerances of the diagram's markers: the analysts' (PolyMAX diagrams, Peeters et al.
+/// 2004): 0.5 % in frequency, 5 % in damping, MAC 0.98, whatever the selection's
+/// ([`super::IdentifyOptions::freq_tol`]).
+pub const DISPLAY_TOLERANCES: super::Tolerances = super::Tolerances {
+    freq_tol: 0.005,
+    damping_tol: 0.05,
+    min_mac: 0.98,
+};
+
+/// The marker class of pole `k` of `poles` by [`DISPLAY_TOLERANCES`]: against the nearest pole
+/// of the previous order present, with the MAC the diagram holds for that pair (not a number:
+/// one channel, judged without shape).
+fn display_status(poles: &[super::DiagramPole], orders: &[usize], k: usize) -> PoleStatus {
+    let t = DISPLAY_TOLERANCES;
+    let p = &poles[k];
+    let Some(prev) = orders.iter().copied().filter(|&o| o < p.order).max() else {
+        return PoleStatus::New;
+    };
+    let near = poles.iter().filter(|q| q.order == prev).min_by(|a, b| {
+        (a.freq_hz - p.freq_hz)
+            .abs()
+            .total_cmp(&(b.freq_hz - p.freq_hz).abs())
+    });
+    let Some(q) = near.filter(|q| (q.freq_hz / p.freq_hz - 1.0).abs() < t.freq_tol) else {
+        return PoleStatus::New;
+    };
+    let damping = (q.damping_ratio / p.damping_ratio - 1.0).abs() < t.damping_tol;
+    let shape = p.mac.is_nan() || p.mac >= t.min_mac;
+    match (damping, shape, p.mac.is_nan()) {
+        (true, true, _) => PoleStatus::Stable,
+        (false, true, false) => PoleStatus::StableVector,
+        _ => PoleStatus::StableFrequency,
+    }
+}
+
 /// The FRF overlay: the sum of `|H|` over the channels in dB, re 1 in the data's unit when
 /// every channel has the same kind of output and none is a drive channel, else of each
 /// channel's `|H|` over its rms (channels of different units). Returns the curve and the
@@ -58,7 +93,7 @@ fn overlay(data: &PositionFrfs, f0: f64, f1: f64) -> (Vec<(f64, f64)>, String) {
 /// atomically: model order (integers) on the left axis, poles as in the literature (green
 /// filled circles stable in frequency, damping and shape, orange triangles stable in frequency
 /// and shape, blue open circles stable in frequency but not in shape, grey crosses new, by
-/// the identification's own tolerances ([`super::IdentifyOptions`])), red lines the
+/// [`DISPLAY_TOLERANCES`]), red lines the
 /// identified modes, the sum of the channels' FRF magnitudes in dB on the right axis, the
 /// legend beside the plot and the title from the data ([`PositionModal::label`]).
 pub fn stabilisation_svg(
@@ -84,12 +119,8 @@ pub fn stabilisation_svg(
     let grey = RGBColor(140, 140, 140);
     let orange = RGBColor(255, 127, 14);
     let poles = &result.diagram.poles;
-    let status: Vec<PoleStatus> = poles
-        .iter()
-        .map(|p| match p.status {
-            PoleStatus::StableDamping => PoleStatus::StableFrequency,
-            s => s,
-        })
+    let status: Vec<PoleStatus> = (0..poles.len())
+        .map(|k| display_status(poles, &result.diagram.orders, k))
         .collect();
     let mut svg = String::new();
     {
@@ -153,7 +184,7 @@ pub fn stabilisation_svg(
             .map_err(|e| perr(path, e))?;
         // legend beside the plot
         let font = ("sans-serif", 13).into_font().color(&BLACK);
-        let t = &result.diagram.tolerances;
+        let t = DISPLAY_TOLERANCES;
         let rows: [(String, u8); 6] = [
             (
                 format!(

@@ -3,25 +3,29 @@
 //!
 //! A pole is **physical** if `0 < ζ < ζ_max` and its natural frequency lies in the band. A
 //! physical pole at order `n` is compared with the nearest physical pole of the previous order
-//! (the PolyMAX criteria, Peeters et al. 2004 §3, with their usual analyst tolerances as
-//! defaults: 0.5 % in frequency, 5 % in damping, MAC 0.98 of the shape vectors):
+//! (the PolyMAX criteria, Peeters et al. 2004 §3):
 //!
 //! * frequency within `freq_tol` (relative), else **new**;
 //! * damping within `damping_tol` (relative);
 //! * shape vector ([`Lscf::poles_and_shapes`]) with MAC ≥ `min_mac`.
 //!
-//! It is **stable** (`s`) when all three hold, **vector-stable** (`v`) when frequency and
-//! shape hold but the damping moved more. Both kinds make modes: damping is the least
-//! determined of the three (on the realistic draws of `realistic.rs`, the 95 % damping
-//! error of modes 4–20× over the floor is ~70 %, their frequency error 0.5 %), and on lightly
-//! damped peaks a line or two wide it drifts by tens of percent between orders while
-//! frequency and shape stay put (the measured free–free beam of `tests/data/uff`, ζ ≈ 0.02 %
-//! at 1 Hz lines). Physical modes keep their place and shape as the order grows, while poles
-//! that only fit noise wander, change shape or come out unstable (negative damping: a
-//! property of the LSCF estimator noted by Guillaume et al. 2003 and Peeters et al. 2004,
-//! which is why its diagrams are clear).
+//! It is **stable** (`s`) when all three hold, **vector-stable** (`v`) when frequency and shape
+//! hold but the damping moved more. With one channel there is no shape to compare, and a pole
+//! is judged on frequency and damping.
 //!
-//! **Clustering.** Starting from the highest order, each `s` or `v` pole not yet taken seeds a
+//! Modes are made of `s` poles, and of `v` poles narrower than a third of the line spacing
+//! (`2ζf < 0.3 Δf`). The data do not resolve the damping of such a pole: it drifts by tens of
+//! percent between orders while frequency and shape stay put (the measured free–free beam of
+//! `tests/data/uff`, ζ ≈ 0.02 % at 1 Hz lines). Elsewhere `v` poles stay out. On the realistic
+//! draws of `realistic.rs` (50 seeds), letting every `v` pole in found 94.4 % of the modes
+//! ≥ 4× the floor, `s` poles only 96.3 %, this rule 96.1 %.
+//!
+//! Physical modes keep their place and shape as the order grows, while poles that only fit
+//! noise wander, change shape or come out unstable (negative damping: a property of the LSCF
+//! estimator noted by Guillaume et al. 2003 and Peeters et al. 2004, which is why its diagrams
+//! are clear).
+//!
+//! **Clustering.** Starting from the highest order, each such pole not yet taken seeds a
 //! cluster that collects, at every other order, the nearest stable pole within
 //! `cluster_tol` in frequency (each pole joins at most one cluster). A cluster with at least
 //! `min_stable` members is a mode; its estimate is the median of its members' frequencies
@@ -60,8 +64,8 @@ pub struct DiagramPole {
     pub damping_ratio: f64,
     /// Stability against the previous order.
     pub status: PoleStatus,
-    /// MAC of its shape vector with the previous order's nearest pole (1 for one channel;
-    /// 0 for a new pole).
+    /// MAC of its shape vector with the previous order's nearest pole (0 for a new pole; not
+    /// a number where it says nothing: one channel, or a shape the numerators could not give).
     pub mac: f64,
 }
 
@@ -98,6 +102,9 @@ pub(crate) struct StabilityRules {
     pub damping_tol: f64,
     /// Least MAC of the shape vectors between orders.
     pub min_mac: f64,
+    /// Line spacing of the data \[Hz\]: a pole narrower than it (`2ζf` below it) has a
+    /// damping the data do not resolve, and joins a mode when vector-stable.
+    pub line_spacing_hz: f64,
     pub max_damping: f64,
     pub cluster_tol: f64,
     pub min_stable: usize,
@@ -175,9 +182,20 @@ fn status(
         return (PoleStatus::New, 0.0);
     };
     let damping = ((z - zp) / zp).abs() < rules.damping_tol;
+    // a shape that the numerators could not give (zero: a singular triangle at a high order)
+    // is no evidence for or against the pole: judged on frequency and damping alone
+    let known = |x: &[Complex64]| x.iter().any(|c| c.norm_sqr() > 0.0);
+    // with one channel every shape is the same (MAC 1): no evidence, so no `v` status
+    if v.len() < 2 || !(known(v) && known(vp)) {
+        let s = if damping {
+            PoleStatus::Stable
+        } else {
+            PoleStatus::StableFrequency
+        };
+        return (s, f64::NAN);
+    }
     let mac = super::mac(v, vp);
-    let shape = mac >= rules.min_mac;
-    let s = match (damping, shape) {
+    let s = match (damping, mac >= rules.min_mac) {
         (true, true) => PoleStatus::Stable,
         (false, true) => PoleStatus::StableVector,
         (true, false) => PoleStatus::StableDamping,
@@ -185,6 +203,12 @@ fn status(
     };
     (s, mac)
 }
+
+/// A vector-stable pole joins a mode when its half-power bandwidth `2ζf` is below this
+/// fraction of the line spacing (its damping not resolved by the data). Measured on 50
+/// realistic draws (modes ≥ 4× the floor found): fraction 0 (no `v` pole) 96.3 %, 0.3 96.1 %,
+/// 0.5 95.9 %, 1 95.3 %; the beam's narrowest-resolved mode (958 Hz) is at 0.25.
+const UNRESOLVED: f64 = 0.3;
 
 /// A mode's frequency and damping are the medians of its fully stable (`s`) poles when it has
 /// at least this many, else of all its poles: vector-stable poles carry the drifting damping
@@ -197,7 +221,11 @@ pub(crate) fn cluster(d: &StabilisationDiagram, rules: &StabilityRules) -> Vec<C
     let stable: Vec<&DiagramPole> = d
         .poles
         .iter()
-        .filter(|p| matches!(p.status, PoleStatus::Stable | PoleStatus::StableVector))
+        .filter(|p| {
+            p.status == PoleStatus::Stable
+                || (p.status == PoleStatus::StableVector
+                    && 2.0 * p.damping_ratio * p.freq_hz < UNRESOLVED * rules.line_spacing_hz)
+        })
         .collect();
     let mut taken = vec![false; stable.len()];
     let mut order_desc: Vec<usize> = (0..stable.len()).collect();
@@ -279,6 +307,7 @@ mod tests {
             freq_tol: 0.005,
             damping_tol: 0.05,
             min_mac: 0.98,
+            line_spacing_hz: 0.25,
             max_damping: 0.2,
             cluster_tol: 0.005,
             min_stable: 3,
@@ -328,6 +357,7 @@ mod tests {
             freq_tol: 0.01,
             damping_tol: 0.05,
             min_mac: 0.98,
+            line_spacing_hz: 0.25,
             max_damping: 0.2,
             cluster_tol: 0.005,
             min_stable: 4,
