@@ -431,8 +431,8 @@ fn modes_of_the_default_drive_from_its_frfs() {
                 dz * 100.0,
                 m.channels.iter().map(|c| (c.shows, (c.visibility * 100.0).round() / 100.0)).collect::<Vec<_>>()
             );
-            // 0.05 % before issue 14's analyst tolerances; 0.051 % measured since (the
-            // 3.6 %-damped lateral mode at 1 % noise)
+            // 0.05 % before issue 14; with the tolerances tried there 0.050–0.058 %, at the
+            // defaults 0.0497 % (the 3.6 %-damped lateral mode at 1 % noise)
             assert!(df.abs() < 7e-4 && dz.abs() < 0.03, "{m:?}");
         }
         // the modes that move the table along x or y, or the motor, must all be found
