@@ -217,13 +217,28 @@ pub fn costs(
     references: &[Option<BTreeMap<String, f64>>],
     with_mac: bool,
 ) -> Vec<Vec<f64>> {
+    let all: Vec<usize> = (0..model.len()).collect();
+    cost_matrix(measured, model, &all, references, with_mac)
+}
+
+/// [`cost`] of every measured mode (rows) with the model modes `cols` (columns, indices into
+/// `model`), each measured mode's shape groups built once.
+fn cost_matrix(
+    measured: &[&MeasuredMode],
+    model: &[ModelMode],
+    cols: &[usize],
+    references: &[Option<BTreeMap<String, f64>>],
+    with_mac: bool,
+) -> Vec<Vec<f64>> {
     measured
         .iter()
         .enumerate()
         .map(|(i, m)| {
             let groups = if with_mac { shape_groups(m) } else { vec![] };
             let r = reference(measured, references, i);
-            model.iter().map(|j| cost(m, &groups, j, r)).collect()
+            cols.iter()
+                .map(|&j| cost(m, &groups, &model[j], r))
+                .collect()
         })
         .collect()
 }
@@ -272,10 +287,7 @@ pub fn pair_with(
     let cols: Vec<usize> = (0..model.len())
         .filter(|&j| model[j].visible(VISIBLE))
         .collect();
-    let groups: Vec<Vec<ShapeGroup>> = measured
-        .iter()
-        .map(|m| if with_mac { shape_groups(m) } else { vec![] })
-        .collect();
+    let pair_costs = cost_matrix(measured, model, &cols, references, with_mac);
     let miss = MAX_DISTANCE.ln_1p() / 0.05 + 1.0;
     // square cost matrix: rows = measured (+ dummies), columns = model (+ "no partner")
     let size = n + cols.len();
@@ -283,8 +295,7 @@ pub fn pair_with(
     for i in 0..size {
         for k in 0..size {
             c[i][k] = if i < n && k < cols.len() {
-                let r = reference(measured, references, i);
-                let v = cost(measured[i], &groups[i], &model[cols[k]], r);
+                let v = pair_costs[i][k];
                 if v.is_finite() {
                     v
                 } else {

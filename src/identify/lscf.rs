@@ -292,34 +292,45 @@ mod tests {
         }
     }
 
+    /// Top of the band of [`discrete_frf`] \[Hz\] (`Δt = 1/(2 f_max)`).
+    const DISCRETE_F_MAX: f64 = 400.0;
+
+    /// `b/((Ω − z)(Ω − z̄))` with `z = e^{sΔt}`, `Ω = e^{iωΔt}`, on lines every 0.25 Hz from
+    /// 10 to 400 Hz, weights 1: a discrete-time second-order system, which LSCF at order 2
+    /// describes exactly.
+    fn discrete_frf(s: Complex64, b: f64) -> BandFrf {
+        let dt = 1.0 / (2.0 * DISCRETE_F_MAX);
+        let z = (s * dt).exp();
+        let omega: Vec<f64> = (40..1600)
+            .map(|k| k as f64 * 0.25 * std::f64::consts::TAU)
+            .collect();
+        let h = omega
+            .iter()
+            .map(|&om| {
+                let q = Complex64::from_polar(1.0, om * dt);
+                Complex64::new(b, 0.0) / ((q - z) * (q - z.conj()))
+            })
+            .collect();
+        BandFrf {
+            w: vec![1.0; omega.len()],
+            omega,
+            h,
+            order: 0,
+        }
+    }
+
     /// Two FRFs of one discrete-time pole pair with numerators 3 and −1.5: the shape vector
     /// of the pole is the numerators at the root over each FRF's rms, `(3, −1.5)/rms`, whose
     /// ratio is −1 exactly (the second FRF is −1/2 of the first, so is its rms).
     #[test]
     fn shape_vector_is_the_numerators_at_the_pole_over_the_rms() {
-        let s = pole_from(120.0, 0.02);
-        let f_max = 400.0;
-        let dt = 1.0 / (2.0 * f_max);
-        let z = (s * dt).exp();
-        let omega: Vec<f64> = (40..1600)
-            .map(|k| k as f64 * 0.25 * std::f64::consts::TAU)
-            .collect();
-        let frf = |b: f64| {
-            let h: Vec<Complex64> = omega
-                .iter()
-                .map(|&om| {
-                    let q = Complex64::from_polar(1.0, om * dt);
-                    Complex64::new(b, 0.0) / ((q - z) * (q - z.conj()))
-                })
-                .collect();
-            BandFrf {
-                w: vec![1.0; omega.len()],
-                omega: omega.clone(),
-                h,
-                order: 0,
-            }
-        };
-        let l = Lscf::new(&[frf(3.0), frf(-1.5)], f_max, 4, 0.0);
+        let (f_max, s) = (DISCRETE_F_MAX, pole_from(120.0, 0.02));
+        let l = Lscf::new(
+            &[discrete_frf(s, 3.0), discrete_frf(s, -1.5)],
+            f_max,
+            4,
+            0.0,
+        );
         let p = l.poles_and_shapes(2).unwrap();
         assert_eq!(p.len(), 1);
         let v = &p[0].1;
@@ -339,26 +350,8 @@ mod tests {
     /// order 2 recovers its poles `z = e^{sΔt}` to round-off.
     #[test]
     fn exact_for_a_discrete_time_second_order_system() {
-        let s = pole_from(120.0, 0.02);
-        let f_max = 400.0;
-        let dt = 1.0 / (2.0 * f_max);
-        let z = (s * dt).exp();
-        let omega: Vec<f64> = (40..1600)
-            .map(|k| k as f64 * 0.25 * std::f64::consts::TAU)
-            .collect();
-        let h: Vec<Complex64> = omega
-            .iter()
-            .map(|&om| {
-                let q = Complex64::from_polar(1.0, om * dt);
-                Complex64::new(3.0, 0.0) / ((q - z) * (q - z.conj()))
-            })
-            .collect();
-        let frf = BandFrf {
-            w: vec![1.0; omega.len()],
-            omega,
-            h,
-            order: 0,
-        };
+        let (f_max, s) = (DISCRETE_F_MAX, pole_from(120.0, 0.02));
+        let frf = discrete_frf(s, 3.0);
         let l = Lscf::new(&[frf], f_max, 4, 0.0);
         let p = l.poles(2).unwrap();
         assert_eq!(p.len(), 1);

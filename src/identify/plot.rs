@@ -40,11 +40,10 @@ fn display_status(poles: &[super::DiagramPole], orders: &[usize], k: usize) -> P
         return PoleStatus::New;
     };
     let damping = (q.damping_ratio / p.damping_ratio - 1.0).abs() < t.damping_tol;
-    let shape = p.mac.is_nan() || p.mac >= t.min_mac;
-    match (damping, shape, p.mac.is_nan()) {
-        (true, true, _) => PoleStatus::Stable,
-        (false, true, false) => PoleStatus::StableVector,
-        _ => PoleStatus::StableFrequency,
+    // stable in frequency and damping, not in shape, is drawn as stable in frequency only
+    match super::stabilisation::classify(damping, p.mac, t.min_mac) {
+        PoleStatus::StableDamping => PoleStatus::StableFrequency,
+        s => s,
     }
 }
 

@@ -186,22 +186,32 @@ fn status(
     // is no evidence for or against the pole: judged on frequency and damping alone
     let known = |x: &[Complex64]| x.iter().any(|c| c.norm_sqr() > 0.0);
     // with one channel every shape is the same (MAC 1): no evidence, so no `v` status
-    if v.len() < 2 || !(known(v) && known(vp)) {
-        let s = if damping {
+    let mac = if v.len() < 2 || !(known(v) && known(vp)) {
+        f64::NAN
+    } else {
+        super::mac(v, vp)
+    };
+    (classify(damping, mac, rules.min_mac), mac)
+}
+
+/// The class of a pole stable in frequency: `damping` whether its damping is stable, `mac`
+/// the MAC of its shape with the previous order's (not a number: no shape to compare, judged
+/// on damping alone), `min_mac` the least MAC of a stable shape. Shared by the selection and
+/// the diagram's markers, which differ in their tolerances only.
+pub(crate) fn classify(damping: bool, mac: f64, min_mac: f64) -> PoleStatus {
+    if mac.is_nan() {
+        return if damping {
             PoleStatus::Stable
         } else {
             PoleStatus::StableFrequency
         };
-        return (s, f64::NAN);
     }
-    let mac = super::mac(v, vp);
-    let s = match (damping, mac >= rules.min_mac) {
+    match (damping, mac >= min_mac) {
         (true, true) => PoleStatus::Stable,
         (false, true) => PoleStatus::StableVector,
         (true, false) => PoleStatus::StableDamping,
         (false, false) => PoleStatus::StableFrequency,
-    };
-    (s, mac)
+    }
 }
 
 /// A vector-stable pole joins a mode when its half-power bandwidth `2ζf` is below this
