@@ -6,10 +6,10 @@
 //! ```sh
 //! cargo run --release --example diagnose_rates -- --draws 50          # modal tables
 //! cargo run --release --example diagnose_rates -- --draws 10 --frf    # FRFs, identified
-//! cargo run --release --example diagnose_rates -- --draws 10 --frf --amplitudes
+//! cargo run --release --example diagnose_rates -- --draws 10 --frf --no-amplitudes
 //! ```
 //!
-//! `--amplitudes` switches the FRF amplitude features on (`amplitude_tolerance` 0.1; off by
+//! `--no-amplitudes` switches the FRF amplitude features off (`amplitude_tolerance` 0; on by
 //! default), to see what they add. `--out DIR` (default `out/diagnose_rates`).
 //!
 //! Prints the Markdown table of the README and writes it with every draw's outcome to
@@ -24,7 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut draws = 50u64;
     let mut frf = false;
-    let mut amplitudes = false;
+    let mut amplitudes = true;
     let mut out = std::path::PathBuf::from("out/diagnose_rates");
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -37,14 +37,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .ok_or("--draws: expected a count ≥ 1")?;
             }
             "--frf" => frf = true,
-            "--amplitudes" => amplitudes = true,
+            "--no-amplitudes" => amplitudes = false,
             "--out" => out = it.next().ok_or("--out: expected a directory")?.into(),
-            other => {
-                return Err(format!(
-                    "unknown argument `{other}`; expected --draws N, --frf, --amplitudes, --out DIR"
-                )
-                .into())
-            }
+            other => return Err(format!(
+                "unknown argument `{other}`; expected --draws N, --frf, --no-amplitudes, --out DIR"
+            )
+            .into()),
         }
     }
     let model = default_drive();
@@ -53,8 +51,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         frf,
         ..TrialOptions::default()
     };
-    if amplitudes {
-        opts.diagnose.amplitude_tolerance = 0.1;
+    if !amplitudes {
+        opts.diagnose.amplitude_tolerance = 0.0;
     }
     let jobs: Vec<(usize, u64)> = (0..cases.len())
         .flat_map(|i| (0..draws).map(move |s| (i, 1000 + s)))
@@ -83,8 +81,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         } else {
             "modal-table"
         },
-        if frf && amplitudes {
-            ", with FRF amplitudes"
+        if frf && !amplitudes {
+            ", without FRF amplitudes"
         } else {
             ""
         },

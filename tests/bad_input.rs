@@ -695,6 +695,21 @@ fn messages_name_file_line_and_value_once() {
         &["--model-tolerance -0.01", "expected a finite fraction"],
     );
     fails(
+        &[
+            "diagnose",
+            "--measured",
+            m.to_str().unwrap(),
+            "--amplitude-tolerance",
+            "NaN",
+            "--out",
+            d.join("t").to_str().unwrap(),
+        ],
+        &[
+            "--amplitude-tolerance NaN",
+            "expected a finite fraction in [0, 2]",
+        ],
+    );
+    fails(
         &["modes", "--positions-mm", "-50,200"],
         &["--positions-mm -50", "outside the travel"],
     );

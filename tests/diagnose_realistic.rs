@@ -89,13 +89,13 @@ fn one_draw() {
     let cases = standard_cases();
     let c = &cases[env("FEEDDRIVE_CASE", 0) as usize];
     // FEEDDRIVE_FRF=1: FRFs through identification instead of a modal table
-    // FEEDDRIVE_AMPLITUDES=1: with the amplitude features (tolerance 0.1)
+    // FEEDDRIVE_AMPLITUDES=0: without the amplitude features (frequencies alone)
     let mut opts = TrialOptions {
         frf: env("FEEDDRIVE_FRF", 0) == 1,
         ..TrialOptions::default()
     };
-    if env("FEEDDRIVE_AMPLITUDES", 0) == 1 {
-        opts.diagnose.amplitude_tolerance = 0.1;
+    if env("FEEDDRIVE_AMPLITUDES", 1) == 0 {
+        opts.diagnose.amplitude_tolerance = 0.0;
     }
     let (o, d) = run(&default_drive(), c, env("FEEDDRIVE_SEED", 100), &opts).unwrap();
     println!("{o:#?}");

@@ -31,6 +31,11 @@ pub struct Args {
     /// model's sensitivities (0: off, then --model-tolerance alone).
     #[arg(long, default_value_t = 0.03, allow_negative_numbers = true)]
     pub parameter_scatter: f64,
+    /// Relative tolerance of the model's FRF amplitudes (residue magnitudes) beside the
+    /// identification's own σ; with FRF data, each measured mode's residues on the channels
+    /// where it stands clear are features beside its frequency (0: frequencies alone).
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub amplitude_tolerance: f64,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
@@ -61,6 +66,13 @@ pub fn run(a: Args) -> Result<()> {
             crate::limits::num(scatter)
         );
     }
+    let amplitude_tolerance = a.amplitude_tolerance;
+    if !(amplitude_tolerance.is_finite() && (0.0..=2.0).contains(&amplitude_tolerance)) {
+        bail!(
+            "--amplitude-tolerance {}: expected a finite fraction in [0, 2] (0.1 is 10 %; 0 switches the amplitudes off)",
+            crate::limits::num(amplitude_tolerance)
+        );
+    }
     if a.out.is_file() {
         bail!("--out {}: is a file; expected a directory", a.out.display());
     }
@@ -83,6 +95,7 @@ pub fn run(a: Args) -> Result<()> {
     let opts = diagnose::DiagnoseOptions {
         model_tolerance,
         parameter_scatter: scatter,
+        amplitude_tolerance,
         ..Default::default()
     };
     let mut d = diagnose::diagnose(&baseline, &data, &opts)?;

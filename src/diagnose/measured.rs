@@ -225,9 +225,11 @@ pub fn from_frf_rows(
     out.frfs = frf_rows;
     out.frf_levels = frf_levels;
     let typical = typical_damping(results.iter().flat_map(|(_, p)| &p.modes));
-    for (level, p) in results {
+    for ((_, g), (level, p)) in groups.iter().zip(results) {
+        let spacing = line_spacing(g);
         for (k, m) in p.modes.iter().enumerate() {
             let sigma = identified_freq_sigma(m, typical);
+            let lines = half_power_lines(m, spacing);
             out.modes.push(MeasuredMode {
                 position_m: p.position_m,
                 mode: k + 1,
@@ -240,12 +242,34 @@ pub fn from_frf_rows(
                     .map(|c| (c.channel.clone(), c.visibility.min(1.0)))
                     .collect(),
                 level,
-                residues: residues(m, sigma, typical),
-                shape_residues: shape_residues(m, sigma, typical),
+                residues: residues(m, sigma, typical, lines),
+                shape_residues: shape_residues(m, sigma, typical, lines),
             });
         }
     }
     Ok(out)
+}
+
+/// The median line spacing \[Hz\] of a position's FRFs (NaN without two lines).
+fn line_spacing(g: &identify::PositionFrfs) -> f64 {
+    let mut d: Vec<f64> = g
+        .channels
+        .iter()
+        .flat_map(|c| c.freq_hz.windows(2).map(|w| w[1] - w[0]))
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .collect();
+    identify::median(&mut d)
+}
+
+/// The number of FRF lines within mode `m`'s half-power band, `2ζf/Δf`, at least 1: the
+/// independent lines its residue is fitted from.
+fn half_power_lines(m: &identify::IdentifiedMode, spacing: f64) -> f64 {
+    let n = 2.0 * m.damping_ratio * m.freq_hz / spacing;
+    if n.is_finite() {
+        n.max(1.0)
+    } else {
+        1.0
+    }
 }
 
 /// The median damping ratio of the identified modes (the data's typical damping).
@@ -296,11 +320,12 @@ fn residues(
     m: &identify::IdentifiedMode,
     freq_sigma: f64,
     typical: f64,
+    lines: f64,
 ) -> BTreeMap<String, super::features::Residue> {
     m.channels
         .iter()
         .filter(|c| c.peak_over_floor >= RESIDUE_MIN_PEAK_OVER_FLOOR)
-        .filter_map(|c| residue_of(c, freq_sigma, typical).map(|r| (c.channel.clone(), r)))
+        .filter_map(|c| residue_of(c, freq_sigma, typical, lines).map(|r| (c.channel.clone(), r)))
         .collect()
 }
 
@@ -310,23 +335,28 @@ fn shape_residues(
     m: &identify::IdentifiedMode,
     freq_sigma: f64,
     typical: f64,
+    lines: f64,
 ) -> BTreeMap<String, super::features::Residue> {
     m.channels
         .iter()
-        .filter_map(|c| residue_of(c, freq_sigma, typical).map(|r| (c.channel.clone(), r)))
+        .filter_map(|c| residue_of(c, freq_sigma, typical, lines).map(|r| (c.channel.clone(), r)))
         .collect()
 }
 
 /// The residue of channel participation `c` if the mode shows there and the residue is a
-/// finite, non-zero number, with the relative uncertainty of its magnitude: the noise's share
-/// of its peak (`2/(peak/floor)`), widened where the frequency's σ `freq_sigma`
-/// ([`identified_freq_sigma`]) is (a mode that may be merged with a neighbour shares its
-/// residue with it) by that widening over the typical damping (a shift of one half-power
-/// half-width makes the residue uncertain by about its own size).
+/// finite, non-zero number, with the relative uncertainty of its magnitude:
+///
+/// * the noise's: `2/(peak/floor)` of one line, over the `√lines` independent lines of the
+///   half-power band the residue is fitted from (`lines` = `2ζf/Δf`, [`half_power_lines`]);
+/// * widened where the frequency's σ `freq_sigma` ([`identified_freq_sigma`]) is (a mode that
+///   may be merged with a neighbour shares its residue with it) by that widening over the
+///   typical damping (a shift of one half-power half-width makes the residue uncertain by
+///   about its own size).
 fn residue_of(
     c: &identify::ChannelParticipation,
     freq_sigma: f64,
     typical: f64,
+    lines: f64,
 ) -> Option<super::features::Residue> {
     let ok =
         c.shows && c.residue_abs.is_finite() && c.residue_abs > 0.0 && c.residue_phase.is_finite();
@@ -337,9 +367,11 @@ fn residue_of(
         .max(0.0)
         .sqrt();
     let merged = if typical > 0.0 { widen / typical } else { 0.0 };
+    let noise = 2.0 / c.peak_over_floor / lines.max(1.0).sqrt();
     Some(super::features::Residue {
         abs: c.residue_abs,
-        rel_sigma: (2.0 / c.peak_over_floor).hypot(merged),
+        rel_sigma: noise.hypot(merged),
+        noise_sigma: noise,
         phase_rad: c.residue_phase,
     })
 }

@@ -21,6 +21,7 @@
 //!    `unexplained`.
 //! 6. **Add** the effect(s) to the model and re-simulate: the gap before and after.
 
+pub mod amplitudes;
 mod backfit;
 pub mod candidates;
 mod explain;
@@ -130,10 +131,8 @@ pub struct DiagnoseOptions {
     pub grid: usize,
     /// Relative tolerance of the model's residue magnitudes (the FRF amplitudes of its modes)
     /// beside the identification's own σ: the damping model, the reduction, the channels'
-    /// calibration. 0 (the default) switches the amplitude features off (frequencies alone);
-    /// 0.1 is what `diagnose_rates --amplitudes` measures. Off by default because on
-    /// realistic FRFs they gave 3 false alarms in 10 null draws (frequencies alone: none):
-    /// their uncertainty is not calibrated yet (docs/identify_and_diagnose.md).
+    /// calibration (default 0.1). 0 switches the amplitude features off (frequencies alone).
+    /// Which residues are features, and their σ: [`amplitudes`].
     pub amplitude_tolerance: f64,
     /// The time-domain check of a level-dependent discrepancy ([`time_domain`]).
     pub time_domain: time_domain::CheckOptions,
@@ -176,7 +175,7 @@ impl Default for DiagnoseOptions {
             explained_fraction: 0.7,
             max_effects: 3,
             grid: 9,
-            amplitude_tolerance: 0.0,
+            amplitude_tolerance: 0.1,
             time_domain: time_domain::CheckOptions::default(),
         }
     }
@@ -445,19 +444,14 @@ pub fn diagnose(
     // excitation levels: a drive whose modes move with the level is nonlinear, and its
     // equivalent linear residues at one level are not a linear model's
     let use_amplitudes = opts.amplitude_tolerance > 0.0 && level_dependence.is_none();
-    let amplitudes: Vec<Vec<(usize, String, f64)>> = per_position
+    let amplitudes: Vec<Vec<amplitudes::AmplitudeFeature>> = per_position
         .iter()
         .map(|ms| {
-            ms.iter()
-                .enumerate()
-                .filter(|(_, m)| isolated(m, ms))
-                .flat_map(|(i, m)| {
-                    m.residues.iter().map(move |(key, r)| {
-                        (i, key.clone(), r.rel_sigma.hypot(opts.amplitude_tolerance))
-                    })
-                })
-                .filter(|_| use_amplitudes)
-                .collect()
+            if use_amplitudes {
+                amplitudes::from_data(ms, opts.amplitude_tolerance)
+            } else {
+                Vec::new()
+            }
         })
         .collect();
     let lin0 = LinearDrive::new(baseline, &LinearOptions::default())?;
@@ -483,6 +477,14 @@ pub fn diagnose(
             pr.iter()
                 .map(|j| j.map(|j| e0.modes[p][j].parts.clone()))
                 .collect()
+        })
+        .collect();
+    // amplitudes only of modes whose baseline partner has no neighbour on the same channel
+    prob.amplitudes = std::mem::take(&mut prob.amplitudes)
+        .into_iter()
+        .enumerate()
+        .map(|(p, a)| {
+            amplitudes::keep_clear_in_model(a, &prob.per_position[p], &e0.modes[p], &e0.pairs[p])
         })
         .collect();
     let mut e0 = prob.evaluate(baseline)?;
@@ -685,21 +687,6 @@ pub fn diagnose(
         updated,
     })
 }
-
-/// A mode's amplitudes are features only where no other measured mode of its position lies
-/// within [`AMPLITUDE_ISOLATION`] of its frequency: near a veering, a scatter of a few percent
-/// of one stiffness exchanges shape between the neighbours, so their residues change by
-/// factors (not the linear sensitivity the covariance assumes) and are not a property of one
-/// mode.
-fn isolated(m: &features::MeasuredMode, at_position: &[&features::MeasuredMode]) -> bool {
-    at_position
-        .iter()
-        .all(|o| std::ptr::eq(*o, m) || (o.freq_hz / m.freq_hz - 1.0).abs() >= AMPLITUDE_ISOLATION)
-}
-
-/// Relative frequency distance to the nearest other measured mode below which a mode's
-/// amplitudes are not used ([`isolated`]).
-pub const AMPLITUDE_ISOLATION: f64 = 0.1;
 
 /// The warnings a reader must not miss ([`Diagnosis::warnings`]).
 fn warnings(

@@ -406,6 +406,7 @@ mod tests {
                     let r = Residue {
                         abs: a.norm(),
                         rel_sigma: 0.01,
+                        noise_sigma: 0.01,
                         phase_rad: a.arg(),
                     };
                     ((*k).to_string(), r)

@@ -5,7 +5,7 @@
 
 use super::candidates::{self, apply, Candidate};
 use super::features::{self, model_modes, ChannelPair, ModelMode};
-use super::{fit, nuisance, pairing, DiagnoseError};
+use super::{amplitudes, fit, nuisance, pairing, DiagnoseError};
 use crate::linear::LinearDrive;
 use crate::model::DriveModel;
 use nalgebra::{DMatrix, DVector};
@@ -25,7 +25,7 @@ pub(super) struct Problem<'a> {
     pub(super) sigma: Vec<Vec<f64>>,
     /// Per position, the amplitude features: (measured mode, channel key, independent σ of
     /// `ln |A|`), after all the frequency features in the feature vector.
-    pub(super) amplitudes: Vec<Vec<(usize, String, f64)>>,
+    pub(super) amplitudes: Vec<Vec<amplitudes::AmplitudeFeature>>,
     /// The features' covariance with the correlated parameter scatter ([`nuisance`]); None:
     /// independent σ only.
     pub(super) cov: Option<nuisance::Covariance>,
@@ -84,13 +84,26 @@ impl Problem<'_> {
             pairs.push(pr);
         }
         // amplitude features: ln(|A_model| / |A_measured|) of each paired mode on each channel
-        // where it shows clearly (unpaired: 0, the frequency feature carries the miss)
+        // where it shows clearly. 0 where this model gives the mode no amplitude of its own
+        // there (unpaired: the frequency feature carries the miss; a partner the model barely
+        // shows on the channel, or one with a neighbour on it: its residue is a matter of the
+        // scatter, see `amplitudes`)
         let n_modes = self.n_modes();
         for (k, &p) in idx.iter().enumerate() {
             let offset: usize = n_modes + self.amplitudes[..p].iter().map(Vec::len).sum::<usize>();
             for (t, (i, key, s)) in self.amplitudes[p].iter().enumerate() {
                 let measured = self.per_position[p][*i].residues.get(key).map(|r| r.abs);
-                let model = pairs[k][*i].and_then(|j| modes[k][j].residues.get(key).copied());
+                let model = pairs[k][*i]
+                    .filter(|&j| {
+                        amplitudes::shows_in_model(&modes[k][j], key)
+                            && amplitudes::isolated_in_model(
+                                j,
+                                &modes[k],
+                                key,
+                                measured.unwrap_or(0.0),
+                            )
+                    })
+                    .and_then(|j| modes[k][j].residues.get(key).copied());
                 raw.push(match (model, measured) {
                     (Some(a), Some(b)) if a.is_finite() && a > 0.0 && b > 0.0 => (a / b).ln(),
                     _ => 0.0,
