@@ -54,6 +54,59 @@ fn null_is_none_and_out_of_vocabulary_is_unexplained() {
     assert!(o.iter().all(|o| o.right), "{table}\n{o:#?}");
 }
 
+/// FRFs through identification, with the amplitude features (the default): the null draws
+/// that gave false alarms before the amplitudes were limited to modes the model shows alone
+/// on their channel (seeds 1004, 1006, 1008: a lateral mode's residue on a channel where the
+/// baseline's partner is a near-degenerate pair's other half; 1009: an axial mode the model
+/// barely shows on the lateral driving point) are `none`; a clear coupling compliance is
+/// named, where frequencies alone leave it `ambiguous` with the thrust bearing's axial
+/// stiffness (in the axial–torsional mode both are springs in series; the coupling's share
+/// of motor rotation shows in the torque → angle residue).
+#[test]
+fn frf_amplitudes_name_the_coupling_without_false_alarms() {
+    let model = default_drive();
+    let cases = standard_cases();
+    let find = |name: &str, size: Size| {
+        cases
+            .iter()
+            .find(|c| c.name == name && c.size == size)
+            .unwrap()
+    };
+    let frf = TrialOptions {
+        frf: true,
+        ..TrialOptions::default()
+    };
+    let mut no_amplitudes = frf.clone();
+    no_amplitudes.diagnose.amplitude_tolerance = 0.0;
+    let null = find("none", Size::Null);
+    let coupling = find("coupling-compliance", Size::Clear);
+    use rayon::prelude::*;
+    let jobs: Vec<(&feeddrive::diagnose::trials::Case, u64, &TrialOptions)> = vec![
+        (null, 1004, &frf),
+        (null, 1006, &frf),
+        (null, 1008, &frf),
+        (null, 1009, &frf),
+        (coupling, 1000, &frf),
+        (coupling, 1000, &no_amplitudes),
+    ];
+    let o: Vec<Outcome> = jobs
+        .par_iter()
+        .map(|(c, s, opts)| run(&model, c, *s, opts).expect("trial runs").0)
+        .collect();
+    for x in &o[..4] {
+        assert!(x.right, "null draw {}: {x:#?}", x.seed);
+    }
+    assert!(o[4].right && o[4].strength_ok, "{:#?}", o[4]);
+    assert!(
+        o[5].verdict == feeddrive::diagnose::Verdict::Ambiguous
+            && o[5]
+                .ambiguous_with
+                .contains(&"parameter:thrust_bearing.axial_stiffness".to_string()),
+        "frequencies alone: {:#?}",
+        o[5]
+    );
+}
+
 /// The rates over many draws (`FEEDDRIVE_DRAWS`, default 10) of every case — what the
 /// README's table reports; `--ignored` since it takes minutes.
 #[test]
