@@ -39,10 +39,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--frf" => frf = true,
             "--no-amplitudes" => amplitudes = false,
             "--out" => out = it.next().ok_or("--out: expected a directory")?.into(),
-            other => return Err(format!(
+            other => {
+                return Err(format!(
                 "unknown argument `{other}`; expected --draws N, --frf, --no-amplitudes, --out DIR"
             )
-            .into()),
+                .into())
+            }
         }
     }
     let model = default_drive();
