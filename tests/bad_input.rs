@@ -681,34 +681,27 @@ fn messages_name_file_line_and_value_once() {
         &e[..600.min(e.len())]
     );
     assert_says(&e, &["… (100000 characters)"]);
-    // negative numbers reach validation
-    fails(
-        &[
-            "diagnose",
-            "--measured",
-            m.to_str().unwrap(),
-            "--model-tolerance",
-            "-0.01",
-            "--out",
-            d.join("t").to_str().unwrap(),
-        ],
-        &["--model-tolerance -0.01", "expected a finite fraction"],
-    );
-    fails(
-        &[
-            "diagnose",
-            "--measured",
-            m.to_str().unwrap(),
+    // negative numbers reach validation; each tolerance is checked
+    for (flag, value, expect) in [
+        ("--model-tolerance", "-0.01", "expected a finite fraction"),
+        (
             "--amplitude-tolerance",
             "NaN",
-            "--out",
-            d.join("t").to_str().unwrap(),
-        ],
-        &[
-            "--amplitude-tolerance NaN",
             "expected a finite fraction in [0, 2]",
-        ],
-    );
+        ),
+    ] {
+        let out = d.join("t");
+        let args = [
+            "diagnose",
+            "--measured",
+            m.to_str().unwrap(),
+            flag,
+            value,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        fails(&args, &[&format!("{flag} {value}"), expect]);
+    }
     fails(
         &["modes", "--positions-mm", "-50,200"],
         &["--positions-mm -50", "outside the travel"],

@@ -79,15 +79,23 @@ pub(super) fn keep_clear_in_model(
         .filter(|(i, key, _)| {
             pairs[*i].is_some_and(|j| {
                 let a_meas = measured[*i].residues.get(key).map_or(0.0, |r| r.abs);
-                shows_in_model(&model[j], key) && isolated_in_model(j, model, key, a_meas)
+                clear_in_model(j, model, key, a_meas)
             })
         })
         .collect()
 }
 
+/// Has model mode `j` an amplitude of its own on channel `key`: does it show there
+/// ([`shows_in_model`]) with no neighbour on it ([`isolated_in_model`], `a_measured` the
+/// measured residue)? The check of the baseline's partner ([`keep_clear_in_model`]) and of
+/// every evaluated model's ([`super::problem`]).
+pub(super) fn clear_in_model(j: usize, model: &[ModelMode], key: &str, a_measured: f64) -> bool {
+    shows_in_model(&model[j], key) && isolated_in_model(j, model, key, a_measured)
+}
+
 /// Does model mode `m` make the response on channel `key` at its resonance (its own term's
 /// share of the FRF there, [`ModelMode::visibility`], ≥ [`MIN_MODEL_VISIBILITY`])?
-pub(super) fn shows_in_model(m: &ModelMode, key: &str) -> bool {
+fn shows_in_model(m: &ModelMode, key: &str) -> bool {
     m.visibility
         .get(key)
         .is_some_and(|v| *v >= MIN_MODEL_VISIBILITY)
@@ -96,7 +104,7 @@ pub(super) fn shows_in_model(m: &ModelMode, key: &str) -> bool {
 /// Has model mode `j` no neighbour within [`AMPLITUDE_ISOLATION`] whose residue on channel
 /// `key` is at least [`NEIGHBOUR_RESIDUE_SHARE`] of the larger of `j`'s own and the measured
 /// one `a_measured`? A model residue that is not a finite number counts as a neighbour.
-pub(super) fn isolated_in_model(j: usize, model: &[ModelMode], key: &str, a_measured: f64) -> bool {
+fn isolated_in_model(j: usize, model: &[ModelMode], key: &str, a_measured: f64) -> bool {
     let own = model[j].residues.get(key).copied().unwrap_or(f64::NAN);
     let scale = own.max(a_measured);
     model.iter().enumerate().all(|(k, o)| {

@@ -65,8 +65,9 @@ pub struct Residue {
     /// Relative standard uncertainty of `|A|` from the identification: the noise's share
     /// ([`Residue::noise_sigma`]), widened where the mode may be merged with a neighbour.
     pub rel_sigma: f64,
-    /// The noise's share of the peak alone, `2/(peak/floor)`: the uncertainty of `|A|` of a
-    /// mode with no neighbour in the data or the model ([`super::amplitudes`]).
+    /// The noise's share alone, `2/(peak/floor)` over the square root of the lines in the
+    /// half-power band: the uncertainty of `|A|` of a mode with no neighbour in the data or
+    /// the model ([`super::amplitudes`]).
     pub noise_sigma: f64,
     /// `arg A` \[rad\] (of the FRF as measured: a mobility's or accelerance's residue is `s`
     /// or `s²` times the receptance's).

@@ -95,13 +95,7 @@ impl Problem<'_> {
                 let measured = self.per_position[p][*i].residues.get(key).map(|r| r.abs);
                 let model = pairs[k][*i]
                     .filter(|&j| {
-                        amplitudes::shows_in_model(&modes[k][j], key)
-                            && amplitudes::isolated_in_model(
-                                j,
-                                &modes[k],
-                                key,
-                                measured.unwrap_or(0.0),
-                            )
+                        amplitudes::clear_in_model(j, &modes[k], key, measured.unwrap_or(0.0))
                     })
                     .and_then(|j| modes[k][j].residues.get(key).copied());
                 raw.push(match (model, measured) {
