@@ -10,7 +10,9 @@
 //! ```
 //!
 //! `--no-amplitudes` switches the FRF amplitude features off (`amplitude_tolerance` 0; on by
-//! default), to see what they add. `--out DIR` (default `out/diagnose_rates`).
+//! default), to see what they add. `--case NAME` (repeatable) runs only the cases of that
+//! hidden effect (`none` for the null data, `flexible frame behind the thrust bearing` out of
+//! the vocabulary). `--out DIR` (default `out/diagnose_rates`).
 //!
 //! Prints the Markdown table of the README and writes it with every draw's outcome to
 //! `out/diagnose_rates/` (`rates.md`, `outcomes.csv`).
@@ -26,6 +28,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut frf = false;
     let mut amplitudes = true;
     let mut out = std::path::PathBuf::from("out/diagnose_rates");
+    let mut only: Vec<String> = Vec::new();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -38,17 +41,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             "--frf" => frf = true,
             "--no-amplitudes" => amplitudes = false,
+            "--case" => only.push(it.next().ok_or("--case: expected a case name")?.clone()),
             "--out" => out = it.next().ok_or("--out: expected a directory")?.into(),
             other => {
                 return Err(format!(
-                "unknown argument `{other}`; expected --draws N, --frf, --no-amplitudes, --out DIR"
+                "unknown argument `{other}`; expected --draws N, --frf, --no-amplitudes, --case NAME, --out DIR"
             )
                 .into())
             }
         }
     }
     let model = default_drive();
-    let cases = standard_cases();
+    let all = standard_cases();
+    let cases: Vec<_> = all
+        .iter()
+        .filter(|c| only.is_empty() || only.contains(&c.name))
+        .cloned()
+        .collect();
+    if cases.is_empty() {
+        let names: std::collections::BTreeSet<&str> = all.iter().map(|c| c.name.as_str()).collect();
+        return Err(format!(
+            "--case: no case named {only:?}; the cases are {}",
+            names.into_iter().collect::<Vec<_>>().join(", ")
+        )
+        .into());
+    }
     let mut opts = TrialOptions {
         frf,
         ..TrialOptions::default()
@@ -93,12 +110,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = out.as_path();
     std::fs::create_dir_all(dir)?;
     let mut csv = String::from(
-        "case,size,seed,decoys,verdict,effect,ambiguous_with,fitted,right,strength_ok\n",
+        "case,size,seed,decoys,verdict,effect,ambiguous_with,fitted,fitted_sigma,right,strength_ok,covered\n",
     );
     for o in &outcomes {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{:?},{},{},{},{},{}",
+            "{},{},{},{},{:?},{},{},{},{},{},{},{}",
             o.case,
             o.size.label(),
             o.seed,
@@ -111,8 +128,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             o.effect,
             o.ambiguous_with.join(" "),
             o.fitted.map_or(String::new(), |f| format!("{f:.6}")),
+            o.fitted_sigma.map_or(String::new(), |f| format!("{f:.6}")),
             o.right,
-            o.strength_ok
+            o.strength_ok,
+            o.covered
         );
     }
     feeddrive::report::write_atomic(&dir.join("rates.md"), table.as_bytes())?;

@@ -176,7 +176,7 @@ fn driving_points_of_different_inputs_pair_exactly_as_before() {
         }
         assert_eq!(
             pairing::pair(&ms, modes, &refs),
-            pairing::pair_with(&ms, modes, &refs, false)
+            pairing::pair_with(&ms, modes, &refs, false, 0.0)
         );
         assert!(ms
             .iter()

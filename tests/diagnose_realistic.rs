@@ -82,29 +82,84 @@ fn frf_amplitudes_name_the_coupling_without_false_alarms() {
     let coupling = find("coupling-compliance", Size::Clear);
     use rayon::prelude::*;
     let jobs: Vec<(&feeddrive::diagnose::trials::Case, u64, &TrialOptions)> = vec![
+        (coupling, 1000, &frf),
+        (coupling, 1000, &no_amplitudes),
         (null, 1004, &frf),
         (null, 1006, &frf),
         (null, 1008, &frf),
         (null, 1009, &frf),
-        (coupling, 1000, &frf),
-        (coupling, 1000, &no_amplitudes),
+        // false alarms of the 50-draw run before the pairing took the model's common
+        // frequency offset out (`pairing::pair_shifted`): a lateral mode paired with the
+        // rocking one that merged into it
+        (null, 1021, &frf),
+        (null, 1039, &frf),
+        // and before the identification refused a pole that no refinement moved from where
+        // it was proposed (`identify::augment`): two such poles 4 % and 12 % off a true pair
+        (null, 1022, &frf),
     ];
     let o: Vec<Outcome> = jobs
         .par_iter()
         .map(|(c, s, opts)| run(&model, c, *s, opts).expect("trial runs").0)
         .collect();
-    for x in &o[..4] {
+    for x in &o[2..] {
         assert!(x.right, "null draw {}: {x:#?}", x.seed);
     }
-    assert!(o[4].right && o[4].strength_ok, "{:#?}", o[4]);
+    assert!(o[0].right && o[0].strength_ok, "{:#?}", o[0]);
     assert!(
-        o[5].verdict == feeddrive::diagnose::Verdict::Ambiguous
+        o[1].verdict == feeddrive::diagnose::Verdict::Ambiguous
             && o[5]
                 .ambiguous_with
                 .contains(&"parameter:thrust_bearing.axial_stiffness".to_string()),
         "frequencies alone: {:#?}",
-        o[5]
+        o[1]
     );
+}
+
+/// A named effect's stated uncertainty covers its true strength: over random draws of every
+/// clear effect (modal tables), each one named right lies within 3σ of the truth. Before the
+/// strength was refitted under the parameter scatter linearised with the effect in
+/// (`explain::refit_relinearised`), the modes the effect adds carried no scatter and the
+/// fit trusted them to 0.3 %: a guideway compliance 7.6σ off (seed 1000), a nut lateral
+/// strength 4.8σ (1001).
+#[test]
+fn a_named_strength_is_within_its_stated_sigma() {
+    let model = default_drive();
+    let cases: Vec<_> = standard_cases()
+        .into_iter()
+        .filter(|c| c.size == Size::Clear && c.strength.is_some())
+        .collect();
+    let opts = TrialOptions::default();
+    let jobs: Vec<(usize, u64)> = (0..cases.len())
+        .flat_map(|i| (1000..1003u64).map(move |s| (i, s)))
+        .collect();
+    use rayon::prelude::*;
+    let pulls: Vec<(String, u64, f64, f64, f64)> = jobs
+        .par_iter()
+        .filter_map(|&(i, s)| {
+            let c = &cases[i];
+            let (o, d) = run(&model, c, s, &opts).expect("trial runs");
+            if !o.right {
+                return None;
+            }
+            let k = d
+                .candidates
+                .iter()
+                .find(|k| k.step == 0 && Some(&k.effect) == c.expect.as_ref())?;
+            let v = *k.params.values().next()?;
+            let sd = *k.sigma.values().next()?;
+            Some((c.name.clone(), s, v, sd, c.strength?))
+        })
+        .collect();
+    assert!(
+        pulls.len() >= 15,
+        "most clear draws named right: {pulls:#?}"
+    );
+    for (name, seed, v, sd, t) in &pulls {
+        assert!(
+            sd.is_finite() && *sd > 0.0 && (v - t).abs() <= 3.0 * sd,
+            "{name} seed {seed}: fitted {v} ± {sd}, true {t}\n{pulls:#?}"
+        );
+    }
 }
 
 /// The rates over many draws (`FEEDDRIVE_DRAWS`, default 10) of every case — what the

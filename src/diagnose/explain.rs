@@ -181,7 +181,36 @@ pub(super) fn explain(
                 ambiguous_best = Some((first, second));
                 break;
             }
-            let best = fitted.into_iter().next().expect("non-empty");
+            let mut best = fitted.into_iter().next().expect("non-empty");
+            // the parameter scatter's covariance linearised again, at the model with the
+            // effect in, and the effect's strength refitted under it: the modes the effect adds
+            // (unpaired in the baseline) carry no sensitivity to the scatter there, so the
+            // first fit trusts them to their independent σ alone
+            let before = current.clone();
+            let refit = refit_relinearised(prob, &before, &best, opts);
+            if let Some(r) = &refit {
+                best.values.clone_from(&r.values);
+                best.sigma.clone_from(&r.sigma);
+                if let Some(s) = scores
+                    .iter_mut()
+                    .find(|s| s.step == step && s.effect == best.cand.id)
+                {
+                    s.params = best
+                        .cand
+                        .params
+                        .iter()
+                        .zip(&best.values)
+                        .map(|(p, v)| (p.name.clone(), *v))
+                        .collect();
+                    s.sigma = best
+                        .cand
+                        .params
+                        .iter()
+                        .zip(&best.sigma)
+                        .map(|(p, v)| (p.name.clone(), *v))
+                        .collect();
+                }
+            }
             let runner = scores
                 .iter()
                 .filter(|s| s.step == step && s.effect != best.cand.id && s.plausible)
@@ -205,7 +234,7 @@ pub(super) fn explain(
                     r.score - b0
                 ))
             ));
-            current = apply(&current, &best.cand, &best.values);
+            current = apply(&before, &best.cand, &best.values);
             chi2_current = best.chi2;
             r_current = best.residuals.clone();
             // the parameter scatter's covariance linearised again, at the model with the
@@ -251,6 +280,31 @@ pub(super) fn explain(
         evidence,
         partial: partial.map(|p| (p, partial_bic)),
     }
+}
+
+/// `best` (fitted on `before`) refitted from its values under the parameter scatter's
+/// covariance linearised at `before` with `best` in; `prob`'s covariance is left as it was.
+/// None where there is no correlated covariance or the refit is not plausible.
+fn refit_relinearised(
+    prob: &mut Problem<'_>,
+    before: &DriveModel,
+    best: &Fitted,
+    opts: &DiagnoseOptions,
+) -> Option<Fitted> {
+    let kept = prob.cov.clone()?;
+    let with = apply(before, &best.cand, &best.values);
+    let refit = relinearise(prob, &with, opts.parameter_scatter).and_then(|_| {
+        fit_candidate(
+            prob,
+            before,
+            &best.cand,
+            opts.grid,
+            None,
+            Some(&best.values),
+        )
+    });
+    prob.cov = Some(kept);
+    refit.filter(Fitted::plausible)
 }
 
 /// Rebuild `prob`'s correlated covariance at `current` and return `current`'s whitened

@@ -465,6 +465,7 @@ pub fn diagnose(
         amplitudes,
         cov: None,
         lin0,
+        offset_limit: opts.parameter_scatter,
         evaluations: std::sync::atomic::AtomicUsize::new(0),
     };
     // baseline pairing by frequency and channel visibility; then track by shape

@@ -187,13 +187,16 @@ pub fn shape_similarity(m: &MeasuredMode, groups: &[ShapeGroup], j: &ModelMode) 
 /// Cost of pairing measured mode `m` (with its shape groups `groups`) with model mode `j`;
 /// `reference`: the kinetic-energy shares of the baseline's partner (tracking a mode through
 /// parameter changes).
+/// `offset`: the common log offset of the model's frequencies taken out of the distance
+/// ([`pair_shifted`]).
 fn cost(
     m: &MeasuredMode,
     groups: &[ShapeGroup],
     j: &ModelMode,
     reference: Option<(&BTreeMap<String, f64>, f64)>,
+    offset: f64,
 ) -> f64 {
-    let d = (j.freq_hz / m.freq_hz).ln().abs();
+    let d = ((j.freq_hz / m.freq_hz).ln() - offset).abs();
     if d > MAX_DISTANCE.ln_1p() {
         return f64::INFINITY;
     }
@@ -218,7 +221,7 @@ pub fn costs(
     with_mac: bool,
 ) -> Vec<Vec<f64>> {
     let all: Vec<usize> = (0..model.len()).collect();
-    cost_matrix(measured, model, &all, references, with_mac)
+    cost_matrix(measured, model, &all, references, with_mac, 0.0)
 }
 
 /// [`cost`] of every measured mode (rows) with the model modes `cols` (columns, indices into
@@ -229,6 +232,7 @@ fn cost_matrix(
     cols: &[usize],
     references: &[Option<BTreeMap<String, f64>>],
     with_mac: bool,
+    offset: f64,
 ) -> Vec<Vec<f64>> {
     measured
         .iter()
@@ -237,7 +241,7 @@ fn cost_matrix(
             let groups = if with_mac { shape_groups(m) } else { vec![] };
             let r = reference(measured, references, i);
             cols.iter()
-                .map(|&j| cost(m, &groups, &model[j], r))
+                .map(|&j| cost(m, &groups, &model[j], r, offset))
                 .collect()
         })
         .collect()
@@ -272,22 +276,70 @@ pub fn pair(
     model: &[ModelMode],
     references: &[Option<BTreeMap<String, f64>>],
 ) -> Vec<Option<usize>> {
-    pair_with(measured, model, references, true)
+    pair_with(measured, model, references, true, 0.0)
 }
 
-/// [`pair`], with the shapes' MAC (`with_mac: true`) or without (as before MAC pairing).
+/// [`pair`] with the model's frequencies divided by `e^offset` before the frequency distance
+/// is taken: the pairing of a model whose frequencies are all off by a common factor (a
+/// ±2–3 % scatter of its masses and stiffnesses, [`super::nuisance`]) with the data. Without
+/// it, a measured mode whose own partner is 1.5 % above it, beside a mode the identification
+/// missed 0.7 % below, takes the missed mode's partner (measured on null FRF draws: seeds 1021
+/// and 1039 of the trials, a lateral mode paired with the rocking one at the positions where
+/// the rocking mode merged into it, 7σ after whitening). The residuals stay
+/// `ln(f_model/f_meas)`, unshifted: only the choice of partner follows the offset.
+#[must_use]
+pub fn pair_shifted(
+    measured: &[&MeasuredMode],
+    model: &[ModelMode],
+    references: &[Option<BTreeMap<String, f64>>],
+    offset: f64,
+) -> Vec<Option<usize>> {
+    pair_with(measured, model, references, true, offset)
+}
+
+/// The common log offset `median ln(f_model/f_meas)` over every paired mode of `pairs`
+/// (per position: measured modes `measured[p]`, model modes `model[p]`, partner indices),
+/// limited to ±`limit`; 0 without pairs. The median, not the mean: a hidden effect that
+/// moves a few modes far does not move it.
+#[must_use]
+pub fn common_log_offset(
+    measured: &[&[&MeasuredMode]],
+    model: &[Vec<ModelMode>],
+    pairs: &[Vec<Option<usize>>],
+    limit: f64,
+) -> f64 {
+    let mut d: Vec<f64> = measured
+        .iter()
+        .zip(model)
+        .zip(pairs)
+        .flat_map(|((ms, mm), pr)| {
+            ms.iter()
+                .zip(pr)
+                .filter_map(|(m, j)| j.map(|j| (mm[j].freq_hz / m.freq_hz).ln()))
+        })
+        .filter(|x| x.is_finite())
+        .collect();
+    if d.is_empty() {
+        return 0.0;
+    }
+    crate::identify::median(&mut d).clamp(-limit.abs(), limit.abs())
+}
+
+/// [`pair`], with the shapes' MAC (`with_mac: true`) or without (as before MAC pairing), the
+/// model's frequencies divided by `e^offset` in the distance ([`pair_shifted`]).
 #[must_use]
 pub fn pair_with(
     measured: &[&MeasuredMode],
     model: &[ModelMode],
     references: &[Option<BTreeMap<String, f64>>],
     with_mac: bool,
+    offset: f64,
 ) -> Vec<Option<usize>> {
     let n = measured.len();
     let cols: Vec<usize> = (0..model.len())
         .filter(|&j| model[j].visible(VISIBLE))
         .collect();
-    let pair_costs = cost_matrix(measured, model, &cols, references, with_mac);
+    let pair_costs = cost_matrix(measured, model, &cols, references, with_mac, offset);
     let miss = MAX_DISTANCE.ln_1p() / 0.05 + 1.0;
     // square cost matrix: rows = measured (+ dummies), columns = model (+ "no partner")
     let size = n + cols.len();
@@ -448,7 +500,7 @@ mod tests {
         let b = model_mode(102.0, &keys, &[c(1.0, 0.0), c(-1.0, 0.0)]);
         let model = [a, b];
         let m = measured_mode(101.8, &keys, &[c(1.0, 0.0), c(1.0, 0.0)], c(0.0, -2.5));
-        let before = pair_with(&[&m], &model, &[None], false);
+        let before = pair_with(&[&m], &model, &[None], false, 0.0);
         let after = pair(&[&m], &model, &[None]);
         assert_eq!(before, vec![Some(1)], "old cost: nearer frequency");
         assert_eq!(after, vec![Some(0)], "MAC: the matching shape");
@@ -495,6 +547,45 @@ mod tests {
         assert_eq!(mac(&m, &j), None);
         let cost = costs(&[&m], &[j], &[None], true)[0][0];
         assert!(cost.is_finite());
+    }
+
+    /// The case of the null FRF draws 1021/1039: two model modes (406.4 and 416.55 Hz,
+    /// alike on the channels), the data hold only the upper one (409.4 Hz; the lower merged
+    /// into it), and every paired mode of the model is 1.7 % above its measured partner. By
+    /// the raw frequency distance the measured mode takes the lower model mode (0.7 % away);
+    /// with the common offset out of the distance, its own (1.7 % − 1.7 %).
+    #[test]
+    fn a_common_offset_is_taken_out_of_the_distance() {
+        let keys = [(DISP, 0), (ANGLE, 0)];
+        let phi = [c(1.0, 0.0), c(0.5, 0.0)];
+        let model = [
+            model_mode(406.4, &keys, &phi),
+            model_mode(416.55, &keys, &phi),
+        ];
+        let m = measured_mode(409.4, &keys, &phi, c(1.0, 0.0));
+        assert_eq!(pair(&[&m], &model, &[None]), vec![Some(0)]);
+        let offset = (416.55f64 / 409.4).ln();
+        assert_eq!(pair_shifted(&[&m], &model, &[None], offset), vec![Some(1)]);
+        // the offset from other positions' pairs: the median, limited
+        let others: Vec<MeasuredMode> = [100.0, 200.0, 300.0]
+            .iter()
+            .map(|&f| measured_mode(f, &keys, &phi, c(1.0, 0.0)))
+            .collect();
+        let refs: Vec<&MeasuredMode> = others.iter().collect();
+        let mm = vec![vec![
+            model_mode(101.7, &keys, &phi),
+            model_mode(203.4, &keys, &phi),
+            model_mode(330.0, &keys, &phi),
+        ]];
+        let pairs = vec![vec![Some(0), Some(1), Some(2)]];
+        let o = common_log_offset(&[refs.as_slice()], &mm, &pairs, 0.03);
+        assert!(
+            (o - 1.017f64.ln()).abs() < 1e-12,
+            "median, not the 10 % outlier: {o}"
+        );
+        assert!((common_log_offset(&[refs.as_slice()], &mm, &pairs, 0.01) - 0.01).abs() < 1e-15);
+        let none = vec![vec![None, None, None]];
+        assert_eq!(common_log_offset(&[refs.as_slice()], &mm, &none, 0.03), 0.0);
     }
 
     /// A 3×3 problem solved by hand: the greedy choice (0.1 first) is not optimal.

@@ -30,6 +30,9 @@ pub(super) struct Problem<'a> {
     /// independent σ only.
     pub(super) cov: Option<nuisance::Covariance>,
     pub(super) lin0: LinearDrive,
+    /// The largest common log offset of a model's frequencies the pairing takes out of the
+    /// frequency distance ([`Problem::pair`]): the parameter scatter (0: none).
+    pub(super) offset_limit: f64,
     /// Model evaluations so far (each: the modes at the evaluated positions).
     pub(super) evaluations: std::sync::atomic::AtomicUsize,
 }
@@ -67,12 +70,12 @@ impl Problem<'_> {
             only.map_or_else(|| (0..self.positions.len()).collect(), <[usize]>::to_vec);
         let xs: Vec<f64> = idx.iter().map(|&i| self.positions[i]).collect();
         let modes = model_modes(&lin, &xs, &self.channels, self.band)?;
-        let mut pairs = Vec::new();
+        let pairs = self.pair(&idx, &modes);
         let mut raw = Vec::new();
         let mut sig = Vec::new();
         let mut features = Vec::new();
         for (k, &p) in idx.iter().enumerate() {
-            let pr = pairing::pair(&self.per_position[p], &modes[k], &self.references[p]);
+            let pr = &pairs[k];
             let offset: usize = self.per_position[..p].iter().map(Vec::len).sum();
             for (i, m) in self.per_position[p].iter().enumerate() {
                 raw.push(pr[i].map_or(pairing::MAX_DISTANCE.ln_1p(), |j| {
@@ -81,7 +84,6 @@ impl Problem<'_> {
                 sig.push(self.sigma[p][i]);
                 features.push(offset + i);
             }
-            pairs.push(pr);
         }
         // amplitude features: ln(|A_model| / |A_measured|) of each paired mode on each channel
         // where it shows clearly. 0 where this model gives the mode no amplitude of its own
@@ -121,6 +123,36 @@ impl Problem<'_> {
             residuals,
             raw,
         })
+    }
+
+    /// The pairs of the measured modes at positions `idx` with `modes` (one list per entry of
+    /// `idx`): paired once as they are, then again with the model's common frequency offset
+    /// (the median log ratio of the first pairs, at most the parameter scatter) taken out of
+    /// the distance ([`pairing::pair_shifted`]), so that a model off by a common factor is
+    /// paired as a calibrated one would be.
+    fn pair(&self, idx: &[usize], modes: &[Vec<ModelMode>]) -> Vec<Vec<Option<usize>>> {
+        let first: Vec<Vec<Option<usize>>> = idx
+            .iter()
+            .zip(modes)
+            .map(|(&p, m)| pairing::pair(&self.per_position[p], m, &self.references[p]))
+            .collect();
+        if self.offset_limit <= 0.0 {
+            return first;
+        }
+        let measured: Vec<&[&features::MeasuredMode]> = idx
+            .iter()
+            .map(|&p| self.per_position[p].as_slice())
+            .collect();
+        let offset = pairing::common_log_offset(&measured, modes, &first, self.offset_limit);
+        if offset == 0.0 {
+            return first;
+        }
+        idx.iter()
+            .zip(modes)
+            .map(|(&p, m)| {
+                pairing::pair_shifted(&self.per_position[p], m, &self.references[p], offset)
+            })
+            .collect()
     }
 
     /// Marginal σ of feature `k` (all positions): `√C_kk`, or the independent σ.

@@ -134,11 +134,16 @@ pub struct Outcome {
     pub ambiguous_with: Vec<String>,
     /// The expected effect's fitted strength (first step), if fitted.
     pub fitted: Option<f64>,
+    /// Its stated standard uncertainty.
+    pub fitted_sigma: Option<f64>,
     /// Named right (or, at marginal size, ambiguous with the truth listed; `none` for null
     /// data; `unexplained` out of the vocabulary).
     pub right: bool,
     /// Named right and the fitted strength within ±10 % of the truth.
     pub strength_ok: bool,
+    /// Named right and the true strength within 2 stated σ of the fitted one (is the stated
+    /// uncertainty honest?).
+    pub covered: bool,
 }
 
 /// The effects whose compliance a decoy may remove (they are on in the default drive).
@@ -352,12 +357,12 @@ pub fn run(
 }
 
 fn judge(case: &Case, seed: u64, decoys: Vec<Effect>, d: &Diagnosis) -> Outcome {
-    let fitted = case.expect.as_ref().and_then(|id| {
-        d.candidates
-            .iter()
-            .find(|c| c.step == 0 && &c.effect == id)
-            .and_then(|c| c.params.values().next().copied())
-    });
+    let first = case
+        .expect
+        .as_ref()
+        .and_then(|id| d.candidates.iter().find(|c| c.step == 0 && &c.effect == id));
+    let fitted = first.and_then(|c| c.params.values().next().copied());
+    let fitted_sigma = first.and_then(|c| c.sigma.values().next().copied());
     let named_right = case
         .expect
         .as_ref()
@@ -377,6 +382,12 @@ fn judge(case: &Case, seed: u64, decoys: Vec<Effect>, d: &Diagnosis) -> Outcome 
             (None, _) => true,
             _ => false,
         };
+    let covered = named_right
+        && match (case.strength, fitted, fitted_sigma) {
+            (Some(t), Some(f), Some(sd)) => sd.is_finite() && (f - t).abs() <= 2.0 * sd,
+            (None, _, _) => true,
+            _ => false,
+        };
     Outcome {
         case: case.name.clone(),
         size: case.size,
@@ -386,17 +397,19 @@ fn judge(case: &Case, seed: u64, decoys: Vec<Effect>, d: &Diagnosis) -> Outcome 
         effect: d.effect.clone(),
         ambiguous_with: d.ambiguous_with.clone(),
         fitted,
+        fitted_sigma,
         right,
         strength_ok,
+        covered,
     }
 }
 
-/// The rates per case as a Markdown table: draws, right, strength within ±10 % (where
-/// checked), and what the wrong answers were.
+/// The rates per case as a Markdown table: draws, right, strength within ±10 % and the truth
+/// within 2 stated σ of the fitted strength (where checked), and what the wrong answers were.
 #[must_use]
 pub fn rate_table(cases: &[Case], outcomes: &[Outcome]) -> String {
     let mut s = String::from(
-        "| hidden | size | draws | right | strength ±10 % | wrong answers |\n|---|---|---|---|---|---|\n",
+        "| hidden | size | draws | right | strength ±10 % | truth within 2σ | wrong answers |\n|---|---|---|---|---|---|---|\n",
     );
     for c in cases {
         let o: Vec<&Outcome> = outcomes
@@ -408,12 +421,16 @@ pub fn rate_table(cases: &[Case], outcomes: &[Outcome]) -> String {
         }
         let n = o.len();
         let right = o.iter().filter(|o| o.right).count();
-        let strength = if c.strength.is_some() {
-            let k = o.iter().filter(|o| o.strength_ok).count();
-            format!("{:.0} %", 100.0 * k as f64 / n as f64)
-        } else {
-            "–".into()
+        let share = |pass: fn(&Outcome) -> bool| {
+            if c.strength.is_some() {
+                let k = o.iter().filter(|o| pass(o)).count();
+                format!("{:.0} %", 100.0 * k as f64 / n as f64)
+            } else {
+                "–".into()
+            }
         };
+        let strength = share(|o| o.strength_ok);
+        let covered = share(|o| o.covered);
         let mut wrong: std::collections::BTreeMap<String, usize> = Default::default();
         for x in o.iter().filter(|o| !o.right) {
             let what = match x.verdict {
@@ -427,7 +444,7 @@ pub fn rate_table(cases: &[Case], outcomes: &[Outcome]) -> String {
         let wrong: Vec<String> = wrong.iter().map(|(k, v)| format!("{k} ×{v}")).collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {n} | {:.0} % | {strength} | {} |",
+            "| {} | {} | {n} | {:.0} % | {strength} | {covered} | {} |",
             c.name,
             c.size.label(),
             100.0 * right as f64 / n as f64,

@@ -307,7 +307,8 @@ pub(crate) fn augment(
         let zeta0 = if cur.is_empty() { 0.015 } else { zeta0 };
         // the new pole, first fitted on its window alone (with the poles there), so that it
         // does not run to the sub-band's largest misfit elsewhere
-        let mut start = pole_from(w.peak_hz, zeta0);
+        let proposed = pole_from(w.peak_hz, zeta0);
+        let mut start = proposed;
         let half = 0.5 * (w.to_hz - w.from_hz);
         let (wa, wb) = (w.from_hz - half, w.to_hz + half);
         let local_frfs = restrict(frfs, wa, wb);
@@ -341,7 +342,13 @@ pub(crate) fn augment(
             let z_new = pole_damping(new);
             let resolved = 2.0 * z_new * f_new >= df;
             let narrow = z_new <= zeta_added_max;
-            let distinct = distinct && resolved && narrow;
+            // a pole still where it was proposed (on a line, at the start damping) was fitted
+            // by its residue alone: no refinement found a pole there, and a residue at any
+            // frequency lowers the cost of a misfit window (measured: null FRF draw 1022 of
+            // the diagnosis trials, poles at 149.0 and 161.5 Hz with ζ 0.0050 beside a true
+            // pair at 142.4/144.1 Hz, 4 % and 12 % off)
+            let moved = (new - proposed).norm() > 1e-6 * proposed.norm();
+            let distinct = distinct && resolved && narrow && moved;
             // a real mode elsewhere in the sub-band (missed by LSCF) is as welcome
             let in_window = f_new >= band.0 && f_new <= band.1;
             if physical(&p) && distinct && in_window {
