@@ -48,9 +48,10 @@ fn assert_named(d: &Diagnosis, id: &str) {
     assert!(shrink >= 0.5, "gap shrank by {:.0} % only", shrink * 100.0);
     assert!(
         d.chi2_after <= d.chi2_threshold,
-        "χ² {:.1} after, threshold {:.1}",
+        "χ² {:.1} after, threshold {:.1}\n{}",
         d.chi2_after,
-        d.chi2_threshold
+        d.chi2_threshold,
+        d.evidence.join("\n")
     );
 }
 
@@ -157,7 +158,11 @@ fn two_hidden_effects_are_both_found_one_at_a_time() {
         d.effects,
         d.evidence.join("\n")
     );
-    assert!(d.gap_after < 0.3 * d.gap_before);
+    assert!(
+        d.gap_after < 0.3 * d.gap_before,
+        "{}",
+        d.evidence.join("\n")
+    );
 }
 
 #[test]

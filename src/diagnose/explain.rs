@@ -185,9 +185,17 @@ pub(super) fn explain(
             // the parameter scatter's covariance linearised again, at the model with the
             // effect in, and the effect's strength refitted under it: the modes the effect adds
             // (unpaired in the baseline) carry no sensitivity to the scatter there, so the
-            // first fit trusts them to their independent σ alone
+            // first fit trusts them to their independent σ alone. Only where the effect
+            // leaves noise (χ² within its quantile): with a second effect still missing, the
+            // refit lets the scatter take part of the first effect's (a 5 kg payload beside a
+            // thrust torque went from 3.9 to 2.2 kg), and the steps after it and the backfit
+            // are what set the values
             let before = current.clone();
-            let refit = refit_relinearised(prob, &before, &best, opts);
+            let refit = if best.chi2 <= threshold {
+                refit_relinearised(prob, &before, &best, opts)
+            } else {
+                None
+            };
             if let Some(r) = &refit {
                 best.values.clone_from(&r.values);
                 best.sigma.clone_from(&r.sigma);

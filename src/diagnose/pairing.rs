@@ -187,8 +187,8 @@ pub fn shape_similarity(m: &MeasuredMode, groups: &[ShapeGroup], j: &ModelMode) 
 /// Cost of pairing measured mode `m` (with its shape groups `groups`) with model mode `j`;
 /// `reference`: the kinetic-energy shares of the baseline's partner (tracking a mode through
 /// parameter changes).
-/// `offset`: the common log offset of the model's frequencies taken out of the distance
-/// ([`pair_shifted`]).
+/// `offset`: the common log offset of the model's frequencies ([`pair_shifted`]); the
+/// frequency distance is that of `ln(f_model/f_meas)` from the interval between 0 and it.
 fn cost(
     m: &MeasuredMode,
     groups: &[ShapeGroup],
@@ -196,7 +196,7 @@ fn cost(
     reference: Option<(&BTreeMap<String, f64>, f64)>,
     offset: f64,
 ) -> f64 {
-    let d = ((j.freq_hz / m.freq_hz).ln() - offset).abs();
+    let d = log_distance((j.freq_hz / m.freq_hz).ln(), offset);
     if d > MAX_DISTANCE.ln_1p() {
         return f64::INFINITY;
     }
@@ -279,14 +279,28 @@ pub fn pair(
     pair_with(measured, model, references, true, 0.0)
 }
 
-/// [`pair`] with the model's frequencies divided by `e^offset` before the frequency distance
-/// is taken: the pairing of a model whose frequencies are all off by a common factor (a
-/// ±2–3 % scatter of its masses and stiffnesses, [`super::nuisance`]) with the data. Without
-/// it, a measured mode whose own partner is 1.5 % above it, beside a mode the identification
-/// missed 0.7 % below, takes the missed mode's partner (measured on null FRF draws: seeds 1021
-/// and 1039 of the trials, a lateral mode paired with the rocking one at the positions where
-/// the rocking mode merged into it, 7σ after whitening). The residuals stay
-/// `ln(f_model/f_meas)`, unshifted: only the choice of partner follows the offset.
+/// The distance of a log frequency ratio `r` from the interval between 0 and `offset`: 0
+/// for any ratio in it, else to its nearer end.
+fn log_distance(r: f64, offset: f64) -> f64 {
+    let (lo, hi) = if offset < 0.0 {
+        (offset, 0.0)
+    } else {
+        (0.0, offset)
+    };
+    (lo - r).max(r - hi).max(0.0)
+}
+
+/// [`pair`] where a model whose frequencies are off by a common factor `e^offset` (a ±2–3 %
+/// scatter of its masses and stiffnesses, [`super::nuisance`]) pays nothing for a ratio
+/// between none and that offset: the frequency distance is that of `ln(f_model/f_meas)`
+/// from the interval `[0, offset]` (each mode's own share of the scatter lies somewhere
+/// between, since each depends on other parameters). Without it, a measured mode whose own
+/// partner is 1.7 % above it, beside a mode the identification merged into it 0.7 % below,
+/// takes the merged mode's partner (null FRF draws 1021 and 1039 of the trials, a lateral
+/// mode paired with the rocking one, 7σ after whitening). A plain shift by the offset instead
+/// (tried first) swaps two torsional modes 2.5 % apart that do not follow it (a hidden
+/// coupling compliance, `tests/diagnose_hidden.rs`). The residuals stay
+/// `ln(f_model/f_meas)`: only the choice of partner follows the offset.
 #[must_use]
 pub fn pair_shifted(
     measured: &[&MeasuredMode],
@@ -553,9 +567,15 @@ mod tests {
     /// alike on the channels), the data hold only the upper one (409.4 Hz; the lower merged
     /// into it), and every paired mode of the model is 1.7 % above its measured partner. By
     /// the raw frequency distance the measured mode takes the lower model mode (0.7 % away);
-    /// with the common offset out of the distance, its own (1.7 % − 1.7 %).
+    /// with the common offset free, its own (1.7 %, within [0, 1.7 %]).
     #[test]
     fn a_common_offset_is_taken_out_of_the_distance() {
+        assert_eq!(log_distance(0.01, 0.017), 0.0);
+        assert!((log_distance(-0.007, 0.017) - 0.007).abs() < 1e-15);
+        assert!((log_distance(0.02, 0.017) - 0.003).abs() < 1e-15);
+        assert!((log_distance(-0.02, -0.017) - 0.003).abs() < 1e-15);
+        assert!((log_distance(0.005, -0.017) - 0.005).abs() < 1e-15);
+        assert_eq!(log_distance(0.0, 0.0), 0.0);
         let keys = [(DISP, 0), (ANGLE, 0)];
         let phi = [c(1.0, 0.0), c(0.5, 0.0)];
         let model = [

@@ -126,10 +126,10 @@ impl Problem<'_> {
     }
 
     /// The pairs of the measured modes at positions `idx` with `modes` (one list per entry of
-    /// `idx`): paired once as they are, then again with the model's common frequency offset
-    /// (the median log ratio of the first pairs, at most the parameter scatter) taken out of
-    /// the distance ([`pairing::pair_shifted`]), so that a model off by a common factor is
-    /// paired as a calibrated one would be.
+    /// `idx`): paired once as they are, then again with any frequency ratio between none and
+    /// the model's common offset (the median log ratio of the first pairs, at most the
+    /// parameter scatter) free of cost ([`pairing::pair_shifted`]), so that a model off by a
+    /// common factor is paired as a calibrated one would be.
     fn pair(&self, idx: &[usize], modes: &[Vec<ModelMode>]) -> Vec<Vec<Option<usize>>> {
         let first: Vec<Vec<Option<usize>>> = idx
             .iter()
