@@ -107,7 +107,7 @@ fn frf_amplitudes_name_the_coupling_without_false_alarms() {
     assert!(o[0].right && o[0].strength_ok, "{:#?}", o[0]);
     assert!(
         o[1].verdict == feeddrive::diagnose::Verdict::Ambiguous
-            && o[5]
+            && o[1]
                 .ambiguous_with
                 .contains(&"parameter:thrust_bearing.axial_stiffness".to_string()),
         "frequencies alone: {:#?}",
