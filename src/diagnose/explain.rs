@@ -116,20 +116,8 @@ pub(super) fn explain(
                     score: bic(f),
                     chi2: f.chi2,
                     removed_fraction: (chi2_current - f.chi2) / excess,
-                    params: f
-                        .cand
-                        .params
-                        .iter()
-                        .zip(&f.values)
-                        .map(|(p, v)| (p.name.clone(), *v))
-                        .collect(),
-                    sigma: f
-                        .cand
-                        .params
-                        .iter()
-                        .zip(&f.sigma)
-                        .map(|(p, v)| (p.name.clone(), *v))
-                        .collect(),
+                    params: by_name(&f.cand, &f.values),
+                    sigma: by_name(&f.cand, &f.sigma),
                     at_bound: f.at_bound,
                     plausible: f.plausible(),
                     step,
@@ -203,20 +191,8 @@ pub(super) fn explain(
                     .iter_mut()
                     .find(|s| s.step == step && s.effect == best.cand.id)
                 {
-                    s.params = best
-                        .cand
-                        .params
-                        .iter()
-                        .zip(&best.values)
-                        .map(|(p, v)| (p.name.clone(), *v))
-                        .collect();
-                    s.sigma = best
-                        .cand
-                        .params
-                        .iter()
-                        .zip(&best.sigma)
-                        .map(|(p, v)| (p.name.clone(), *v))
-                        .collect();
+                    s.params = by_name(&best.cand, &best.values);
+                    s.sigma = by_name(&best.cand, &best.sigma);
                 }
             }
             let runner = scores
@@ -288,6 +264,15 @@ pub(super) fn explain(
         evidence,
         partial: partial.map(|p| (p, partial_bic)),
     }
+}
+
+/// `values` (one per parameter of `cand`) keyed by the parameters' names.
+fn by_name(cand: &Candidate, values: &[f64]) -> BTreeMap<String, f64> {
+    cand.params
+        .iter()
+        .zip(values)
+        .map(|(p, v)| (p.name.clone(), *v))
+        .collect()
 }
 
 /// `best` (fitted on `before`) refitted from its values under the parameter scatter's

@@ -340,7 +340,7 @@ pub fn common_log_offset(
 }
 
 /// [`pair`], with the shapes' MAC (`with_mac: true`) or without (as before MAC pairing), the
-/// model's frequencies divided by `e^offset` in the distance ([`pair_shifted`]).
+/// ratios between none and the common log offset `offset` free ([`pair_shifted`]).
 #[must_use]
 pub fn pair_with(
     measured: &[&MeasuredMode],
@@ -569,7 +569,7 @@ mod tests {
     /// the raw frequency distance the measured mode takes the lower model mode (0.7 % away);
     /// with the common offset free, its own (1.7 %, within [0, 1.7 %]).
     #[test]
-    fn a_common_offset_is_taken_out_of_the_distance() {
+    fn a_ratio_up_to_the_common_offset_is_free() {
         assert_eq!(log_distance(0.01, 0.017), 0.0);
         assert!((log_distance(-0.007, 0.017) - 0.007).abs() < 1e-15);
         assert!((log_distance(0.02, 0.017) - 0.003).abs() < 1e-15);

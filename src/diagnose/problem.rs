@@ -30,8 +30,8 @@ pub(super) struct Problem<'a> {
     /// independent σ only.
     pub(super) cov: Option<nuisance::Covariance>,
     pub(super) lin0: LinearDrive,
-    /// The largest common log offset of a model's frequencies the pairing takes out of the
-    /// frequency distance ([`Problem::pair`]): the parameter scatter (0: none).
+    /// The largest common log offset of a model's frequencies that the pairing lets go free
+    /// of cost ([`Problem::pair`]): the parameter scatter (0: none).
     pub(super) offset_limit: f64,
     /// Model evaluations so far (each: the modes at the evaluated positions).
     pub(super) evaluations: std::sync::atomic::AtomicUsize,
