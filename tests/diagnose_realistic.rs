@@ -137,17 +137,11 @@ fn a_named_strength_is_within_its_stated_sigma() {
         .par_iter()
         .filter_map(|&(i, s)| {
             let c = &cases[i];
-            let (o, d) = run(&model, c, s, &opts).expect("trial runs");
+            let o = run(&model, c, s, &opts).expect("trial runs").0;
             if !o.right {
                 return None;
             }
-            let k = d
-                .candidates
-                .iter()
-                .find(|k| k.step == 0 && Some(&k.effect) == c.expect.as_ref())?;
-            let v = *k.params.values().next()?;
-            let sd = *k.sigma.values().next()?;
-            Some((c.name.clone(), s, v, sd, c.strength?))
+            Some((c.name.clone(), s, o.fitted?, o.fitted_sigma?, c.strength?))
         })
         .collect();
     assert!(
