@@ -4,7 +4,7 @@
 //! data and a baseline without the effect.
 //!
 //! References: the truth is known by construction (what was hidden); the statistics are
-//! stated in `feeddrive::diagnose` (χ² test at 99 %, BIC gain ≥ 10, rivals within 6).
+//! stated in `feeddrive::diagnose` (χ² test at 99 %, BIC gain ≥ 6, rivals within 6).
 
 use feeddrive::diagnose::synth::{synthesize, SynthSpec};
 use feeddrive::diagnose::{diagnose, DiagnoseOptions, Diagnosis, Verdict};

@@ -115,6 +115,56 @@ fn frf_amplitudes_name_the_coupling_without_false_alarms() {
     );
 }
 
+/// A marginal effect whose likelihood-ratio gain is "strong" but not "very strong" (a BIC
+/// gain between 6 and 10 on Kass & Raftery's 1995 scale) is named, or `ambiguous` with the
+/// truth listed: FRF draws that were `none` while the diagnosis asked for 10 (a 2 kg payload,
+/// seed 1002: gain 7.5; the file's coupling compliance, seed 1000: gain 8.5). The threshold 6
+/// keeps null data `none`: on 100 null FRF draws (seeds 1000–1099) the best plausible
+/// candidate's gain never reached 6 (largest 5.8).
+#[test]
+fn a_strong_but_not_very_strong_gain_names_a_marginal_effect() {
+    let model = default_drive();
+    let cases = standard_cases();
+    let find = |name: &str| {
+        cases
+            .iter()
+            .find(|c| c.name == name && c.size == Size::Marginal)
+            .unwrap()
+    };
+    let frf = TrialOptions {
+        frf: true,
+        ..TrialOptions::default()
+    };
+    use rayon::prelude::*;
+    let jobs = [
+        (find("payload-mass"), 1002),
+        (find("coupling-compliance"), 1000),
+    ];
+    let runs: Vec<_> = jobs
+        .par_iter()
+        .map(|(c, s)| run(&model, c, *s, &frf).expect("trial runs"))
+        .collect();
+    for ((c, _), (o, d)) in jobs.iter().zip(&runs) {
+        let truth = d
+            .candidates
+            .iter()
+            .find(|x| x.step == 0 && Some(&x.effect) == c.expect.as_ref())
+            .expect("the truth is a candidate");
+        let gain = d.chi2_before - truth.score;
+        assert!(
+            (6.0..10.0).contains(&gain),
+            "{} seed {}: gain {gain} (the draw no longer tests the threshold)",
+            c.name,
+            o.seed
+        );
+        assert!(
+            o.right,
+            "{} seed {}: {o:#?}\n{:#?}",
+            c.name, o.seed, d.evidence
+        );
+    }
+}
+
 /// A named effect's stated uncertainty covers its true strength: over random draws of every
 /// clear effect (modal tables), each one named right lies within 3σ of the truth. Before the
 /// strength was refitted under the parameter scatter linearised with the effect in

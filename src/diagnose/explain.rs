@@ -55,8 +55,9 @@ pub(super) fn explain(
     let mut partial_bic = f64::INFINITY;
     // the candidates are fitted even when the baseline's χ² is within its quantile: a
     // one-parameter discrepancy (a 15 % soft nut) can hide in a χ²(n) test over many
-    // features, but not in the likelihood-ratio test of the BIC gain (Δχ² ≥ 10 + ln n for
-    // one parameter: p ≈ 2e-4 per candidate under the null)
+    // features, but not in the likelihood-ratio test of the BIC gain (Δχ² ≥ 6 + ln n for
+    // one parameter: p ≈ 2e-3 per candidate under the null at n = 40; candidates are
+    // correlated, and on 100 null FRF draws the best one's gain never reached 6)
     {
         for step in 0..opts.max_effects {
             let used: Vec<String> = added.iter().map(|f| f.cand.id.clone()).collect();
@@ -80,7 +81,7 @@ pub(super) fn explain(
             if let Some(f) = implausible.first() {
                 if ok
                     .first()
-                    .is_none_or(|b| bic(f) < bic(b) - opts.min_bic_gain)
+                    .is_none_or(|b| bic(f) < bic(b) - opts.decisive_bic)
                 {
                     if partial.is_none() {
                         partial = Some(f.describe());

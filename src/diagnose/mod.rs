@@ -12,13 +12,14 @@
 //!    lacks, each existing parameter recalibrated alone) is fitted by bounded least squares
 //!    ([`fit`]) and scored by the Bayesian information criterion with known variance,
 //!    `BIC = χ² + k·ln n` (Schwarz 1978), `n` features, `k` fitted parameters.
-//! 5. **Decide** ([`Verdict`]): `none` when the baseline's χ² is within the 99 % quantile of
-//!    χ²(n) (the data's noise explains the gap; false-alarm rate 1 % when σ is right);
-//!    otherwise the best candidate is added if it lowers the BIC by at least 10 ("very strong"
-//!    on Kass & Raftery's 1995 scale) and no runner-up is within 6 ("strong"), else
-//!    `ambiguous`; greedy, one effect at a time, while the remaining χ² is significant;
-//!    `named` only if what was added removes at least 70 % of the excess `χ² − n`, else
-//!    `unexplained`.
+//! 5. **Decide** ([`Verdict`]): the best candidate is added if it lowers the BIC by at least
+//!    6 ("strong" on Kass & Raftery's 1995 scale; the likelihood-ratio test of one parameter,
+//!    which a one-parameter discrepancy cannot hide in, unlike the χ²(n) test over all
+//!    features) and no runner-up is within 6, else `ambiguous`; greedy, one effect at a time,
+//!    while the remaining χ² is beyond its 99 % quantile of χ²(n); `none` when nothing is
+//!    added and nothing is ambiguous; `named` only if what was added removes at least 70 % of
+//!    the excess `χ² − n`, else `unexplained`. An implausible fit (a recalibration outside its
+//!    range) that beats everything plausible by 10 ("very strong") makes the gap `unexplained`.
 //! 6. **Add** the effect(s) to the model and re-simulate: the gap before and after.
 
 pub mod amplitudes;
@@ -119,8 +120,14 @@ pub struct DiagnoseOptions {
     pub default_freq_sigma: f64,
     /// Quantile of χ²(n) below which the gap is noise (default 0.99).
     pub significance: f64,
-    /// BIC gain an added effect needs (default 10).
+    /// BIC gain an added effect needs (default 6, "strong" on Kass & Raftery's scale; on
+    /// 100 null FRF draws the best plausible candidate's gain never exceeded 5.8, see
+    /// `docs/identify_and_diagnose.md`).
     pub min_bic_gain: f64,
+    /// BIC lead by which an implausible fit (outside its plausible range) outdoes the
+    /// plausible candidates, so that what they explain is a stand-in and the gap
+    /// `unexplained` (default 10, "very strong").
+    pub decisive_bic: f64,
     /// BIC distance within which two candidates are equally good (default 6).
     pub ambiguity_bic: f64,
     /// Fraction of the excess χ² the named effect(s) must remove (default 0.7).
@@ -170,7 +177,8 @@ impl Default for DiagnoseOptions {
             parameter_scatter: 0.03,
             default_freq_sigma: 0.005,
             significance: 0.99,
-            min_bic_gain: 10.0,
+            min_bic_gain: 6.0,
+            decisive_bic: 10.0,
             ambiguity_bic: 6.0,
             explained_fraction: 0.7,
             max_effects: 3,
@@ -517,7 +525,7 @@ pub fn diagnose(
     // what the data say: the model's form is wrong there, the named effects are stand-ins
     let bic_after =
         chi2_after + added.iter().map(|f| f.cand.params.len()).sum::<usize>() as f64 * ln_n;
-    let outdone = !added.is_empty() && partial_bic < bic_after - opts.min_bic_gain;
+    let outdone = !added.is_empty() && partial_bic < bic_after - opts.decisive_bic;
     if outdone {
         evidence.push(format!(
             "what was added leaves χ² {chi2_after:.1} (BIC {bic_after:.1}), while `{}` alone reaches BIC {partial_bic:.1}: an explanation outside the plausible ranges fits far better, so the gap is unexplained",

@@ -141,8 +141,8 @@ pub struct Outcome {
     pub right: bool,
     /// Named right and the fitted strength within ±10 % of the truth.
     pub strength_ok: bool,
-    /// Named right and the true strength within 2 stated σ of the fitted one (is the stated
-    /// uncertainty honest?).
+    /// The true strength within 2 stated σ of the true candidate's first fit, whatever the
+    /// verdict (is the stated uncertainty honest?).
     pub covered: bool,
 }
 
@@ -382,12 +382,13 @@ fn judge(case: &Case, seed: u64, decoys: Vec<Effect>, d: &Diagnosis) -> Outcome 
             (None, _) => true,
             _ => false,
         };
-    let covered = named_right
-        && match (case.strength, fitted, fitted_sigma) {
-            (Some(t), Some(f), Some(sd)) => sd.is_finite() && (f - t).abs() <= 2.0 * sd,
-            (None, _, _) => true,
-            _ => false,
-        };
+    // whatever the verdict: the stated σ of the true candidate's fit is honest or not also
+    // where the data leave it `none` or `ambiguous`
+    let covered = match (case.strength, fitted, fitted_sigma) {
+        (Some(t), Some(f), Some(sd)) => sd.is_finite() && (f - t).abs() <= 2.0 * sd,
+        (None, _, _) => named_right,
+        _ => false,
+    };
     Outcome {
         case: case.name.clone(),
         size: case.size,
