@@ -6,7 +6,9 @@
 //! (`cargo run --release --example diagnose_rates`); here a few draws of each case, seeds
 //! not chosen.
 
-use feeddrive::diagnose::trials::{rate_table, run, standard_cases, Outcome, Size, TrialOptions};
+use feeddrive::diagnose::trials::{
+    rate_table, run, standard_cases, truth_candidate, Outcome, Size, TrialOptions,
+};
 use feeddrive::model::samples::default_drive;
 
 fn draws(size_filter: &[Size], seeds: std::ops::Range<u64>) -> (Vec<Outcome>, String) {
@@ -145,11 +147,7 @@ fn a_strong_but_not_very_strong_gain_names_a_marginal_effect() {
         .map(|(c, s)| run(&model, c, *s, &frf).expect("trial runs"))
         .collect();
     for ((c, _), (o, d)) in jobs.iter().zip(&runs) {
-        let truth = d
-            .candidates
-            .iter()
-            .find(|x| x.step == 0 && Some(&x.effect) == c.expect.as_ref())
-            .expect("the truth is a candidate");
+        let truth = truth_candidate(c, d).expect("the truth is a candidate");
         let gain = d.chi2_before - truth.score;
         assert!(
             (6.0..10.0).contains(&gain),

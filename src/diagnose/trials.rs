@@ -9,7 +9,7 @@
 //! suite runs a few draws of each case (`tests/diagnose_realistic.rs`).
 
 use super::synth::{synthesize, synthesize_frf, SynthSpec};
-use super::{diagnose, DiagnoseError, DiagnoseOptions, Diagnosis, Verdict};
+use super::{diagnose, CandidateScore, DiagnoseError, DiagnoseOptions, Diagnosis, Verdict};
 use crate::excite::SplitMix64;
 use crate::identify::IdentifyOptions;
 use crate::model::{DriveModel, Effect};
@@ -356,11 +356,17 @@ pub fn run(
     Ok((judge(case, seed, decoys, &d), d))
 }
 
-fn judge(case: &Case, seed: u64, decoys: Vec<Effect>, d: &Diagnosis) -> Outcome {
-    let first = case
-        .expect
+/// The first step's fit of the candidate `case` expects (None: the case expects none, or it
+/// was not fitted).
+#[must_use]
+pub fn truth_candidate<'a>(case: &Case, d: &'a Diagnosis) -> Option<&'a CandidateScore> {
+    case.expect
         .as_ref()
-        .and_then(|id| d.candidates.iter().find(|c| c.step == 0 && &c.effect == id));
+        .and_then(|id| d.candidates.iter().find(|c| c.step == 0 && &c.effect == id))
+}
+
+fn judge(case: &Case, seed: u64, decoys: Vec<Effect>, d: &Diagnosis) -> Outcome {
+    let first = truth_candidate(case, d);
     let fitted = first.and_then(|c| c.params.values().next().copied());
     let fitted_sigma = first.and_then(|c| c.sigma.values().next().copied());
     let named_right = case
