@@ -242,15 +242,22 @@ fn every_mode_four_times_over_the_floor_is_found() {
     assert!(quantile(&mut t.z_err, 0.95) < 0.50);
 }
 
-/// The documented run: `FEEDDRIVE_SEEDS` draws (default 50) from seed 1001.
+/// The documented run: `FEEDDRIVE_SEEDS` draws (default 50) from seed `FEEDDRIVE_FIRST_SEED`
+/// (default 1001).
 #[test]
 #[ignore = "documented run, see the module doc"]
 fn documented_run() {
-    let n: u64 = std::env::var("FEEDDRIVE_SEEDS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(50);
-    let mut t = run(1001..1001 + n);
+    let env = |k: &str, d: u64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (n, first) = (
+        env("FEEDDRIVE_SEEDS", 50),
+        env("FEEDDRIVE_FIRST_SEED", 1001),
+    );
+    let mut t = run(first..first + n);
     report(&mut t);
 }
 

@@ -11,8 +11,21 @@
 //! sub-band by variable projection (maximum likelihood for this noise) and keeps the new pole
 //! if it is physical, lies in the window, is not a duplicate, lowers the cost by more than
 //! [`MIN_GAIN`] and its peak stands at least the options' `min_peak_over_noise` above the
-//! noise in some channel. A window that gives no such pole is not tried again; what is left is
-//! reported as misfit (the caller's warning).
+//! noise in some channel. A window that gives no such pole is not tried again until a pole is
+//! added elsewhere (the model changed); what is left is reported as misfit (the caller's
+//! warning). Where the refinement of every pole runs the new one off to another window's
+//! misfit, the model with the new pole held at its window's fit is tried as well.
+//!
+//! **Modes outside the sub-band are poles of its model too.** A mode just above or below a
+//! sub-band (500× the floor, 2 % beyond its edge) is more than its two residual terms can
+//! stand for; its tail then is the sub-band's largest misfit, and every proposal ran to it
+//! and was refused as outside the band, while the weak modes inside stayed unproposed
+//! (measured on `tests/identify_realistic.rs`'s documented draws: 10 of 23 missed modes, in
+//! sub-bands whose neighbour held a dominant mode near the edge). The caller passes the modes
+//! already known outside the sub-band within a factor 2 (`guests`): held where their own
+//! sub-band put them, they shape the fit and are never reported by this one (more distant
+//! ones, up to a factor 3, lost 2 % of the modes: their residues soak up the residual
+//! terms' part).
 
 use super::lscf::{pole_damping, pole_freq_hz, pole_from, BandFrf};
 use super::lsfd;
@@ -32,7 +45,7 @@ pub(crate) const MIN_GAIN: f64 = 25.0;
 /// diagram's modes …
 pub(crate) const ADDED_DAMPING_FACTOR: f64 = 2.5;
 /// … but may always reach this …
-pub(crate) const ADDED_DAMPING_MIN: f64 = 0.04;
+pub(crate) const ADDED_DAMPING_MIN: f64 = 0.01;
 /// … and this where the diagram gave no mode.
 pub(crate) const ADDED_DAMPING_ALONE: f64 = 0.08;
 /// Most proposals per sub-band.
@@ -189,8 +202,13 @@ pub(crate) fn misfits(
 /// for a mode resolved by the lines, less for one narrower than their spacing, and finite for
 /// every mode).
 pub(crate) fn line_peak(a: Complex64, s: Complex64, omega: &[f64]) -> f64 {
+    line_peak_at(a, s, omega).0
+}
+
+/// [`line_peak`] and the index of the line where it is (0 for no lines).
+pub(crate) fn line_peak_at(a: Complex64, s: Complex64, omega: &[f64]) -> (f64, usize) {
     if omega.is_empty() {
-        return 0.0;
+        return (0.0, 0);
     }
     let k = omega.partition_point(|&w| w < s.im);
     let term = |w: f64| {
@@ -199,7 +217,11 @@ pub(crate) fn line_peak(a: Complex64, s: Complex64, omega: &[f64]) -> f64 {
     };
     let lo = if k > 0 { term(omega[k - 1]) } else { 0.0 };
     let hi = if k < omega.len() { term(omega[k]) } else { 0.0 };
-    lo.max(hi)
+    if lo >= hi {
+        (lo, k.saturating_sub(1))
+    } else {
+        (hi, k)
+    }
 }
 
 /// The line peak ([`line_peak`]) of every pole in every channel over the noise at the pole
@@ -232,16 +254,26 @@ pub(crate) struct Augmented {
     pub poles: Vec<Complex64>,
     /// Which of them were added here.
     pub added: Vec<bool>,
+    /// Which of them are the caller's guests (modes outside the sub-band).
+    pub guest: Vec<bool>,
     /// The poles were replaced by their variable-projection refinement.
     pub refined: bool,
+    /// The refinement alone was what the fit needed: it left no misfit window in the core
+    /// (noise-free data, where the diagram's poles are a little off), or it moved a pole of
+    /// the diagram more than ±[`HALF_WIDTH`], onto a mode the diagram had missed (measured:
+    /// documented draw 1039 of `tests/identify_realistic.rs`, a stray 107.4 Hz pole at
+    /// ζ 0.0005 moved onto a 142.1 Hz mode 21× the floor).
+    pub relocated: bool,
 }
 
 /// Add poles to `poles` (the sub-band `(lo, hi)`'s LSCF modes) until the fit of `frfs`
-/// (weighted by `1/σ`) is at the noise in `core`, or nothing more can be added.
+/// (weighted by `1/σ`) is at the noise in `core`, or nothing more can be added. `guests`:
+/// modes known outside the band, held in the model (not the sub-band's modes).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn augment(
     frfs: &[BandFrf],
     poles: &[Complex64],
+    guests: &[Complex64],
     band: (f64, f64),
     core: (f64, f64),
     max_damping: f64,
@@ -249,10 +281,12 @@ pub(crate) fn augment(
     min_peak_over_noise: f64,
     noise_at: &dyn Fn(usize, f64) -> f64,
 ) -> Augmented {
+    // the caller's guests (held, see below) lie outside the band; the other poles in it
+    let held_guest = |r: usize| r >= poles.len() && r < poles.len() + guests.len();
     let physical = |p: &[Complex64]| {
-        p.iter().all(|s| {
+        p.iter().enumerate().all(|(r, s)| {
             let (f, z) = (pole_freq_hz(*s), pole_damping(*s));
-            f >= band.0 && f <= band.1 && z > 0.0 && z < max_damping
+            held_guest(r) || (f >= band.0 && f <= band.1 && z > 0.0 && z < max_damping)
         })
     };
     let omega_max = TAU * band.1 * 2.0;
@@ -268,15 +302,54 @@ pub(crate) fn augment(
         (ADDED_DAMPING_FACTOR * super::noise::median(&mut z)).max(ADDED_DAMPING_MIN)
     };
     let mut cur = poles.to_vec();
+    cur.extend_from_slice(guests);
     let mut added = vec![false; cur.len()];
+    let mut guest: Vec<bool> = (0..cur.len()).map(|r| r >= poles.len()).collect();
+    // the caller's guests are held: the sub-band's lines hardly see them
+    let fixed = |n: usize| -> Vec<bool> { (0..n).map(held_guest).collect() };
     let mut refined = false;
+    let mut relocated = false;
     let cost = |p: &[Complex64]| lsfd::lsfd(frfs, p).map(|f| f.cost);
     let Some(e2) = residuals(frfs, &cur) else {
         return Augmented {
             poles: cur,
             added,
+            guest,
             refined,
+            relocated,
         };
+    };
+    // a model with one pole more (the last) is kept if the new pole is physical, distinct,
+    // resolved, narrow, moved from where it was proposed, lowers the cost by more than
+    // MIN_GAIN below `c0` and stands above the noise: its cost, else None
+    let acceptable = |p: &[Complex64], proposed: Complex64, c0: f64| -> Option<f64> {
+        let new = *p.last()?;
+        let f_new = pole_freq_hz(new);
+        let distinct = p[..p.len() - 1]
+            .iter()
+            .all(|s| (pole_freq_hz(*s) - f_new).abs() > min_sep(f_new));
+        // an added mode must be resolved by the lines (half-power band ≥ one line) and
+        // not much wider than the modes of the diagram (a broad pole that soaks up a
+        // misfit of the residual terms is no mode)
+        let z_new = pole_damping(new);
+        let resolved = 2.0 * z_new * f_new >= df;
+        let narrow = z_new <= zeta_added_max;
+        // a pole still where it was proposed (on a line, at the start damping) was fitted
+        // by its residue alone: no refinement found a pole there, and a residue at any
+        // frequency lowers the cost of a misfit window (measured: null FRF draw 1022 of
+        // the diagnosis trials, poles at 149.0 and 161.5 Hz with ζ 0.0050 beside a true
+        // pair at 142.4/144.1 Hz, 4 % and 12 % off)
+        let moved = (new - proposed).norm() > 1e-6 * proposed.norm();
+        // a real mode elsewhere in the sub-band (missed by LSCF) is as welcome (`physical`
+        // holds it in the band: a pole outside it, standing for a mode beyond the data's band,
+        // also soaks up the residual terms' misfit of noise-free data, e.g. the 2-DOF
+        // accelerances of `tests/identify_uff.rs`, and then a spurious mode inside)
+        if !(physical(p) && distinct && resolved && narrow && moved) {
+            return None;
+        }
+        let c1 = cost(p)?;
+        let pk = peak_over_noise(frfs, p, noise_at)?;
+        (c0 - c1 > MIN_GAIN && *pk.last()? >= min_peak_over_noise).then_some(c1)
     };
     let mut exclude: Vec<(f64, f64)> = Vec::new();
     let mut mis = misfits(frfs, &e2, core, &exclude);
@@ -286,19 +359,34 @@ pub(crate) fn augment(
         if tries >= MAX_TRIES {
             break;
         }
-        tries += 1;
-        // the current poles at their best (so that a gain is the new pole's, not a refinement's)
+        // the current poles at their best (so that a gain is the new pole's, not a
+        // refinement's); the refinement may itself mend the misfit (a stray LSCF pole that
+        // moves onto a mode the diagram missed), so the windows are looked at again after it
         if base_cost.is_none() {
+            base_cost = cost(&cur);
             if !cur.is_empty() {
-                if let Some((p, _)) = lsfd::refine(frfs, &cur, omega_max, 40) {
+                if let Some((p, _)) =
+                    lsfd::refine_some(frfs, &cur, &fixed(cur.len()), omega_max, 40)
+                {
                     if physical(&p) && p.len() == cur.len() {
+                        // a pole that left its window for another mode (beyond ±HALF_WIDTH)
+                        relocated = cur.iter().zip(&p).any(|(a, b)| {
+                            (pole_freq_hz(*b) / pole_freq_hz(*a) - 1.0).abs() > HALF_WIDTH
+                        });
                         cur = p;
                         refined = true;
+                        base_cost = cost(&cur);
+                        let Some(e2) = residuals(frfs, &cur) else {
+                            break;
+                        };
+                        mis = misfits(frfs, &e2, core, &exclude);
+                        relocated |= mis.is_empty();
+                        continue;
                     }
                 }
             }
-            base_cost = cost(&cur);
         }
+        tries += 1;
         let Some(c0) = base_cost else { break };
         let zeta0 = {
             let mut z: Vec<f64> = cur.iter().map(|s| pole_damping(*s)).collect();
@@ -329,41 +417,35 @@ pub(crate) fn augment(
         }
         let mut trial = cur.clone();
         trial.push(start);
-        let mut accepted = false;
-        if let Some((p, _)) = lsfd::refine(frfs, &trial, omega_max, 30) {
-            let new = *p.last().unwrap();
-            let f_new = pole_freq_hz(new);
-            let distinct = p[..p.len() - 1]
-                .iter()
-                .all(|s| (pole_freq_hz(*s) - f_new).abs() > min_sep(f_new));
-            // an added mode must be resolved by the lines (half-power band ≥ one line) and
-            // not much wider than the modes of the diagram (a broad pole that soaks up a
-            // misfit of the residual terms is no mode)
-            let z_new = pole_damping(new);
-            let resolved = 2.0 * z_new * f_new >= df;
-            let narrow = z_new <= zeta_added_max;
-            // a pole still where it was proposed (on a line, at the start damping) was fitted
-            // by its residue alone: no refinement found a pole there, and a residue at any
-            // frequency lowers the cost of a misfit window (measured: null FRF draw 1022 of
-            // the diagnosis trials, poles at 149.0 and 161.5 Hz with ζ 0.0050 beside a true
-            // pair at 142.4/144.1 Hz, 4 % and 12 % off)
-            let moved = (new - proposed).norm() > 1e-6 * proposed.norm();
-            let distinct = distinct && resolved && narrow && moved;
-            // a real mode elsewhere in the sub-band (missed by LSCF) is as welcome
-            let in_window = f_new >= band.0 && f_new <= band.1;
-            if physical(&p) && distinct && in_window {
-                if let (Some(c1), Some(pk)) = (cost(&p), peak_over_noise(frfs, &p, noise_at)) {
-                    if c0 - c1 > MIN_GAIN && *pk.last().unwrap() >= min_peak_over_noise {
-                        cur = p;
-                        added.push(true);
-                        refined = true;
-                        base_cost = Some(c1);
-                        accepted = true;
-                    }
+        // the candidate model: every pole refined (the new one free to settle), else the new
+        // one held at its window's fit while the others settle around it (where the misfit
+        // of another window still dominates the cost, the free refinement runs the new pole
+        // there; measured: documented draw 2021, 33.2 Hz found on its window, sent to
+        // 36.1 Hz at ζ 0.66 by the tail of an 89.5 Hz mode the sub-band lacked yet)
+        let mut held = fixed(trial.len());
+        if let Some(h) = held.last_mut() {
+            *h = true;
+        }
+        let mut best: Option<(Vec<Complex64>, f64)> = None;
+        for mask in [fixed(trial.len()), held] {
+            let Some((p, _)) = lsfd::refine_some(frfs, &trial, &mask, omega_max, 30) else {
+                continue;
+            };
+            if let Some(c1) = acceptable(&p, proposed, c0) {
+                if best.as_ref().is_none_or(|b| c1 < b.1) {
+                    best = Some((p, c1));
                 }
             }
         }
-        if !accepted {
+        if let Some((p, c1)) = best {
+            cur = p;
+            added.push(true);
+            guest.push(false);
+            refined = true;
+            base_cost = Some(c1);
+            // the model changed: windows refused before may now take a mode
+            exclude.clear();
+        } else {
             exclude.push((w.from_hz, w.to_hz));
         }
         let Some(e2) = residuals(frfs, &cur) else {
@@ -374,6 +456,8 @@ pub(crate) fn augment(
     Augmented {
         poles: cur,
         added,
+        guest,
         refined,
+        relocated,
     }
 }

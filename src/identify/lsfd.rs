@@ -237,14 +237,34 @@ pub(crate) fn refine(
     omega_max: f64,
     max_iter: usize,
 ) -> Option<(Vec<Complex64>, usize)> {
+    refine_some(frfs, poles, &vec![false; poles.len()], omega_max, max_iter)
+}
+
+/// [`refine`] with the poles marked in `fixed` held where they are (they shape the fit, as
+/// modes known from elsewhere, but are not parameters).
+pub(crate) fn refine_some(
+    frfs: &[BandFrf],
+    poles: &[Complex64],
+    fixed: &[bool],
+    omega_max: f64,
+    max_iter: usize,
+) -> Option<(Vec<Complex64>, usize)> {
     let m = poles.len();
-    if m == 0 {
-        return Some((Vec::new(), 0));
+    // the free poles' parameter columns
+    let free: Vec<usize> = (0..m)
+        .filter(|&r| !fixed.get(r).copied().unwrap_or(false))
+        .flat_map(|r| [2 * r, 2 * r + 1])
+        .collect();
+    if free.is_empty() {
+        return Some((poles.to_vec(), 0));
     }
+    let n = free.len();
+    let select = |j: DMatrix<f64>| DMatrix::from_fn(j.nrows(), n, |i, k| j[(i, free[k])]);
     // parameter unit per pole: its decay rate σ (the natural scale of a pole's uncertainty)
     let scale: Vec<f64> = poles.iter().map(|p| (-p.re).max(1e-3 * p.norm())).collect();
     let mut cur = poles.to_vec();
-    let (mut cost, mut jac, mut res) = cost_and_jacobian(frfs, &cur, &scale)?;
+    let (mut cost, jac, mut res) = cost_and_jacobian(frfs, &cur, &scale)?;
+    let mut jac = select(jac);
     let mut lambda = 1e-3;
     let mut accepted = 0;
     for _ in 0..max_iter {
@@ -253,17 +273,21 @@ pub(crate) fn refine(
         let mut improved = false;
         for _ in 0..12 {
             let mut a = jtj.clone();
-            for i in 0..2 * m {
+            for i in 0..n {
                 a[(i, i)] += lambda * jtj[(i, i)].max(1e-30);
             }
             let Some(step) = a.cholesky().map(|c| c.solve(&(-&jtr))) else {
                 lambda *= 10.0;
                 continue;
             };
+            let mut full = vec![0.0; 2 * m];
+            for (k, &j) in free.iter().enumerate() {
+                full[j] = step[k];
+            }
             let trial: Vec<Complex64> = (0..m)
                 .map(|r| {
-                    let sigma = -cur[r].re + step[2 * r] * scale[r];
-                    let wd = cur[r].im + step[2 * r + 1] * scale[r];
+                    let sigma = -cur[r].re + full[2 * r] * scale[r];
+                    let wd = cur[r].im + full[2 * r + 1] * scale[r];
                     Complex64::new(-sigma, wd)
                 })
                 .collect();
@@ -284,7 +308,7 @@ pub(crate) fn refine(
                     let rel = (cost - c) / cost.max(1e-300);
                     cur = trial;
                     cost = c;
-                    jac = j;
+                    jac = select(j);
                     res = r;
                     lambda = (lambda * 0.3).max(1e-12);
                     accepted += 1;

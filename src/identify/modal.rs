@@ -23,14 +23,16 @@ pub struct ChannelParticipation {
     pub residue_abs: f64,
     /// Phase of the residue \[rad\].
     pub residue_phase: f64,
-    /// The mode's peak contribution `|A|/σ` over the magnitude of the fitted FRF at the
-    /// mode's natural frequency (so defined for every mode, whatever the lines), at most 1:
-    /// about 1 where the mode dominates the channel, about 0 where it does not show.
+    /// The mode's peak as the lines show it (`peak`) over the magnitude of the fitted FRF at
+    /// that line (so defined for every mode, whatever the lines), at most 1: about 1 where
+    /// the mode dominates the channel, about 0 where it does not show.
     pub visibility: f64,
-    /// The mode's peak contribution `|A|/σ` (the FRF's unit).
+    /// The mode's peak contribution: its own term at the nearer of the two lines around its
+    /// natural frequency where it is larger (`|A|/σ` for a mode the lines resolve; the FRF's
+    /// unit).
     pub peak: f64,
-    /// `peak` over the channel's estimated noise at the mode (`σ(|Ĥ(f_n)|)`, relative part
-    /// and floor).
+    /// `peak` over the channel's estimated noise at that line (`σ(|Ĥ|)`, relative part and
+    /// floor).
     pub peak_over_noise: f64,
     /// `peak` over the channel's estimated absolute floor.
     pub peak_over_floor: f64,
@@ -190,13 +192,13 @@ const MAX_WARNINGS: usize = 5;
 
 /// One mode of a sub-band's core.
 struct Found {
+    /// Index of the sub-band whose core holds it.
+    subband: usize,
     pole: Complex64,
     lscf: (f64, f64),
     stable_count: usize,
     /// Residue per channel (the sub-band's LSFD).
     residues: Vec<Complex64>,
-    /// `|Ĥ|` of the sub-band's model at the natural frequency, per channel.
-    h_n: Vec<f64>,
 }
 
 /// Identify the modes of one table position from its FRFs (all channels share the poles).
@@ -365,8 +367,14 @@ fn identify_at_order(
         min_stable: ((opts.min_stable_fraction * orders.len() as f64).ceil() as usize).max(3),
     };
     let noise_at = |o: usize, _f: f64, h_abs: f64| noise_models[o].sigma(h_abs);
-    // two modes are one if closer than the clustering tolerance or two lines
+    // two modes of neighbouring sub-bands are one if closer than the clustering tolerance or
+    // two lines
     let min_sep = |f: f64| (opts.cluster_tol * f).max(2.0 * df);
+    // a mode added in a sub-band is another than its poles if more than the clustering
+    // tolerance or one line away: at 1.5 % damping and 0.5 Hz lines, a pair 3 % apart at
+    // 30 Hz is 0.9 Hz apart (measured: the 31.1/32.0 Hz pair of the documented draw 1006,
+    // 139× and 474× the floor in different channels, lost the weaker to the two-line rule)
+    let min_sep_added = |f: f64| (opts.cluster_tol * f).max(df);
     let subbands = subband::split((f_bottom, f_top), df);
     let mut found: Vec<Found> = Vec::new();
     let mut diagram_poles = Vec::new();
@@ -374,6 +382,15 @@ fn identify_at_order(
         .iter()
         .map(|f| vec![Complex64::new(0.0, 0.0); f.h.len()])
         .collect();
+    // first the stabilisation diagram of every sub-band, so that each sub-band's model can
+    // hold the modes its neighbours found outside it (`augment.rs`)
+    struct Diagrammed {
+        sb: subband::SubBand,
+        subn: Vec<BandFrf>,
+        clusters: Vec<stabilisation::Cluster>,
+        lscf_poles: Vec<Complex64>,
+    }
+    let mut diagrammed: Vec<Diagrammed> = Vec::new();
     for sb in &subbands {
         let sub = restrict(&frfs, sb.lo, sb.hi);
         let subn = restrict(&noisew, sb.lo, sb.hi);
@@ -401,6 +418,36 @@ fn identify_at_order(
             .iter()
             .map(|c| pole_from(c.freq_hz, c.damping_ratio))
             .collect();
+        diagrammed.push(Diagrammed {
+            sb: *sb,
+            subn,
+            clusters,
+            lscf_poles,
+        });
+    }
+    // the modes known so far, per sub-band's core: the diagram's, then the augmented ones
+    let mut known: Vec<Vec<Complex64>> = diagrammed
+        .iter()
+        .map(|d| {
+            d.lscf_poles
+                .iter()
+                .copied()
+                .filter(|s| (d.sb.core.0..=d.sb.core.1).contains(&pole_freq_hz(*s)))
+                .collect()
+        })
+        .collect();
+    for (i, dg) in diagrammed.iter().enumerate() {
+        let (sb, subn, clusters, lscf_poles) = (&dg.sb, &dg.subn, &dg.clusters, &dg.lscf_poles);
+        let outer = (sb.lo / NEAR, sb.hi * NEAR);
+        let guests: Vec<Complex64> = known
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|s| {
+                let f = pole_freq_hz(*s);
+                (f < sb.lo || f > sb.hi) && f >= outer.0 && f <= outer.1
+            })
+            .collect();
         // the noise at a pole: from the measured |H| at the nearest line
         let at = |o: usize, f: f64| {
             let fr = &subn[o];
@@ -411,21 +458,25 @@ fn identify_at_order(
             noise_at(o, f, fr.h[k].norm())
         };
         let aug = augment::augment(
-            &subn,
-            &lscf_poles,
+            subn,
+            lscf_poles,
+            &guests,
             (sb.lo, sb.hi),
             sb.core,
             opts.max_damping,
-            &min_sep,
+            &min_sep_added,
             opts.min_peak_over_noise,
             &at,
         );
-        // without additions, the LSCF values unless refinement was asked for
-        let use_refined = aug.added.iter().any(|&a| a) || opts.refine;
+        // without additions, or a refinement that was what the fit needed, the LSCF values
+        // unless refinement was asked for (on nonlinear data, e.g. a backlash's FRFs in
+        // `tests/diagnose_levels.rs`, the refinement sends poles to ζ ≈ 0 and shifts the
+        // modes by 0.6 % without mending the misfit)
+        let use_refined = aug.added.iter().any(|&a| a) || aug.relocated || opts.refine;
         let poles: Vec<Complex64> = if use_refined && aug.refined {
             aug.poles.clone()
         } else if opts.refine {
-            match lsfd::refine(&subn, &lscf_poles, TAU * sb.hi * 2.0, 60) {
+            match lsfd::refine(subn, lscf_poles, TAU * sb.hi * 2.0, 60) {
                 Some((p, _))
                     if p.iter().all(|s| {
                         let (f, z) = (pole_freq_hz(*s), pole_damping(*s));
@@ -439,9 +490,16 @@ fn identify_at_order(
         } else {
             lscf_poles.clone()
         };
+        let own = |r: usize| !(use_refined && aug.refined && aug.guest[r]);
+        known[i] = poles
+            .iter()
+            .enumerate()
+            .filter(|&(r, s)| own(r) && (sb.core.0..=sb.core.1).contains(&pole_freq_hz(*s)))
+            .map(|(_, s)| *s)
+            .collect();
         for (r, &s) in poles.iter().enumerate() {
             let f = pole_freq_hz(s);
-            if f < sb.core.0 || f > sb.core.1 {
+            if !own(r) || f < sb.core.0 || f > sb.core.1 {
                 continue;
             }
             let (lscf, count) = match clusters.get(r) {
@@ -451,22 +509,24 @@ fn identify_at_order(
                 _ => ((f, pole_damping(s)), 0),
             };
             found.push(Found {
+                subband: i,
                 pole: s,
                 lscf,
                 stable_count: count,
                 residues: Vec::new(),
-                h_n: Vec::new(),
             });
         }
     }
-    // merge modes of neighbouring sub-bands that are one
+    // merge modes of neighbouring sub-bands that are one (those of one sub-band are distinct
+    // by construction)
     found.sort_by(|a, b| pole_freq_hz(a.pole).total_cmp(&pole_freq_hz(b.pole)));
     let mut merged: Vec<Found> = Vec::new();
     for m in found {
         match merged.last_mut() {
             Some(l)
-                if (pole_freq_hz(m.pole) - pole_freq_hz(l.pole)).abs()
-                    < min_sep(pole_freq_hz(m.pole)) =>
+                if l.subband != m.subband
+                    && (pole_freq_hz(m.pole) - pole_freq_hz(l.pole)).abs()
+                        < min_sep(pole_freq_hz(m.pole)) =>
             {
                 if m.stable_count > l.stable_count {
                     *l = m;
@@ -509,9 +569,6 @@ fn identify_at_order(
                 continue;
             }
             merged[r].residues = (0..sub.len()).map(|o| sfit.residues[o][j]).collect();
-            merged[r].h_n = (0..sub.len())
-                .map(|o| lsfd::synthesise(&sp, &sfit, o, sub[o].order, &[TAU * f])[0].norm())
-                .collect();
         }
     }
     // normalised residuals of the stitched model (noise from the model's |H|)
@@ -588,11 +645,15 @@ fn identify_at_order(
         let channels: Vec<ChannelParticipation> = (0..frfs.len())
             .map(|o| {
                 let a = merged[r].residues[o];
-                let peak = augment::line_peak(a, s, &frfs[o].omega);
-                // the model FRF at the mode: defined wherever the lines are
-                let h_n = merged[r].h_n[o];
-                let vis = peak / h_n.max(peak).max(1e-300);
-                let sig = noise_models[o].sigma(h_n);
+                let (peak, k) = augment::line_peak_at(a, s, &frfs[o].omega);
+                // the model FRF at the line of that peak: the mode's share of what the lines
+                // show (at the natural frequency itself, a mode narrower than the lines'
+                // spacing would be compared with its own peak, which no line shows: the
+                // 51.5 Hz mode of the beam in `tests/data/uff`, ζ 0.05 % at 1 Hz lines, had a
+                // visibility of 0.05 though it is the whole of the FRF there)
+                let h_line = synth[o].get(k).map_or(0.0, |z| z.norm());
+                let vis = peak / h_line.max(peak).max(1e-300);
+                let sig = noise_models[o].sigma(h_line);
                 let over_noise = peak / sig;
                 ChannelParticipation {
                     channel: names[o].clone(),
