@@ -217,29 +217,37 @@ fn noise_is_estimated_from_the_data() {
     }
 }
 
-/// Issue 10's identification criterion over 24 random draws.
+/// Issue 10's identification criterion over 24 random draws: measured 262 of 264 modes,
+/// all found in 22 of the 24 draws, no spurious mode (before the sub-bands held their
+/// neighbours' modes: 257 of 264, the check was ≥ 95 % of the modes).
 #[test]
 fn every_mode_four_times_over_the_floor_is_found() {
     let mut t = run(1..25);
     report(&mut t);
     assert!(
-        t.found as f64 >= 0.95 * t.required as f64,
+        t.found as f64 >= 0.98 * t.required as f64,
         "{} of {}",
         t.found,
         t.required
     );
     assert!(
-        t.spurious as f64 <= 0.2 * t.draws as f64,
+        t.all_found >= 20,
+        "all modes found in {} draws",
+        t.all_found
+    );
+    assert!(
+        t.spurious as f64 <= 0.1 * t.draws as f64,
         "{} spurious",
         t.spurious
     );
     // 95 % of the modes ≥ 20× the floor: frequency within 0.1 %, damping within 10 %
-    // (measured on seeds 1–24: 0.066 % and 5.5 %)
+    // (measured on seeds 1–24: 0.055 % and 5.9 %; 0.066 % and 5.5 % before)
     assert!(quantile(&mut t.f_err_strong, 0.95) < 1e-3);
     assert!(quantile(&mut t.z_err_strong, 0.95) < 0.10);
-    // of the weak ones (4–20×): 0.6 % and 50 % (measured 0.50 % and 40 %)
+    // of the weak ones (4–20×): 0.6 % and 35 % (measured 0.26 % and 24 %; 0.50 % and 40 %
+    // before the sub-bands held their neighbours' modes)
     assert!(quantile(&mut t.f_err, 0.95) < 6e-3);
-    assert!(quantile(&mut t.z_err, 0.95) < 0.50);
+    assert!(quantile(&mut t.z_err, 0.95) < 0.35);
 }
 
 /// The documented run: `FEEDDRIVE_SEEDS` draws (default 50) from seed `FEEDDRIVE_FIRST_SEED`

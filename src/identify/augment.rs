@@ -258,11 +258,14 @@ pub(crate) struct Augmented {
     pub guest: Vec<bool>,
     /// The poles were replaced by their variable-projection refinement.
     pub refined: bool,
-    /// The refinement alone was what the fit needed: it left no misfit window in the core
-    /// (noise-free data, where the diagram's poles are a little off), or it moved a pole of
-    /// the diagram more than ±[`HALF_WIDTH`], onto a mode the diagram had missed (measured:
-    /// documented draw 1039 of `tests/identify_realistic.rs`, a stray 107.4 Hz pole at
-    /// ζ 0.0005 moved onto a 142.1 Hz mode 21× the floor).
+    /// The refinement of the diagram's poles is a better result than they are: it left no
+    /// misfit window in the core (noise-free data), or moved a pole more than
+    /// ±[`HALF_WIDTH`] onto a mode the diagram had missed (documented draw 1039 of
+    /// `tests/identify_realistic.rs`: a stray 107.4 Hz pole at ζ 0.0005 onto a 142.1 Hz mode
+    /// 21× the floor); and it cut no pole's damping tenfold (poles run onto lines: the FRFs of
+    /// a backlash in `tests/diagnose_levels.rs`). A mere gain of the cost is not enough: on
+    /// the clean FRFs of `tests/diagnose_mac.rs` a 6 % gain bent a 748.6/766.6 Hz pair by
+    /// 0.02 % and its residues by 8 %, where the diagram's values were right.
     pub relocated: bool,
 }
 
@@ -370,9 +373,13 @@ pub(crate) fn augment(
                 {
                     if physical(&p) && p.len() == cur.len() {
                         // a pole that left its window for another mode (beyond ±HALF_WIDTH)
-                        relocated = cur.iter().zip(&p).any(|(a, b)| {
+                        let moved_on = cur.iter().zip(&p).any(|(a, b)| {
                             (pole_freq_hz(*b) / pole_freq_hz(*a) - 1.0).abs() > HALF_WIDTH
                         });
+                        // a diagram pole whose damping the refinement cut tenfold ran onto a
+                        // line (a residue's fit, not a mode's: a backlash's FRFs)
+                        let collapsed = (0..poles.len())
+                            .any(|r| pole_damping(p[r]) < 0.1 * pole_damping(cur[r]));
                         cur = p;
                         refined = true;
                         base_cost = cost(&cur);
@@ -380,7 +387,7 @@ pub(crate) fn augment(
                             break;
                         };
                         mis = misfits(frfs, &e2, core, &exclude);
-                        relocated |= mis.is_empty();
+                        relocated = !collapsed && (moved_on || mis.is_empty());
                         continue;
                     }
                 }

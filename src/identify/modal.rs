@@ -468,10 +468,8 @@ fn identify_at_order(
             opts.min_peak_over_noise,
             &at,
         );
-        // without additions, or a refinement that was what the fit needed, the LSCF values
-        // unless refinement was asked for (on nonlinear data, e.g. a backlash's FRFs in
-        // `tests/diagnose_levels.rs`, the refinement sends poles to ζ ≈ 0 and shifts the
-        // modes by 0.6 % without mending the misfit)
+        // without additions or a better refinement (`Augmented::relocated`), the LSCF values
+        // unless refinement was asked for
         let use_refined = aug.added.iter().any(|&a| a) || aug.relocated || opts.refine;
         let poles: Vec<Complex64> = if use_refined && aug.refined {
             aug.poles.clone()
@@ -517,16 +515,21 @@ fn identify_at_order(
             });
         }
     }
-    // merge modes of neighbouring sub-bands that are one (those of one sub-band are distinct
-    // by construction)
+    // merge modes that are one: of neighbouring sub-bands within `min_sep`, of one sub-band
+    // within `min_sep_added` (later refinements may bring two poles together: a 319.49/319.90
+    // Hz pair of one mode made a null FRF draw of the diagnosis trials `unexplained`)
     found.sort_by(|a, b| pole_freq_hz(a.pole).total_cmp(&pole_freq_hz(b.pole)));
     let mut merged: Vec<Found> = Vec::new();
     for m in found {
+        let f = pole_freq_hz(m.pole);
         match merged.last_mut() {
             Some(l)
-                if l.subband != m.subband
-                    && (pole_freq_hz(m.pole) - pole_freq_hz(l.pole)).abs()
-                        < min_sep(pole_freq_hz(m.pole)) =>
+                if (f - pole_freq_hz(l.pole)).abs()
+                    < if l.subband == m.subband {
+                        min_sep_added(f)
+                    } else {
+                        min_sep(f)
+                    } =>
             {
                 if m.stable_count > l.stable_count {
                     *l = m;
