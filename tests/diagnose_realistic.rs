@@ -98,6 +98,13 @@ fn frf_amplitudes_name_the_coupling_without_false_alarms() {
         // and before the identification refused a pole that no refinement moved from where
         // it was proposed (`identify::augment`): two such poles 4 % and 12 % off a true pair
         (null, 1022, &frf),
+        // and before an addition's damping bound came from the resolved modes (one stray
+        // pole on a line at ζ 0.0004 refused a 144 Hz mode, and a spurious 159.8 Hz one was
+        // paired with the model's 144.7 Hz mode) and a stray diagram pole that an addition
+        // frees was held in the band (`identify::augment`)
+        (null, 1013, &frf),
+        // and a 319.7 Hz mode split into two poles 0.4 Hz apart (merged since)
+        (null, 1003, &frf),
     ];
     let o: Vec<Outcome> = jobs
         .par_iter()

@@ -10,8 +10,9 @@
 //! modes ≥ 20× the floor and the weak ones. Measured numbers are printed
 //! (`cargo test --test identify_realistic -- --nocapture`); the documented 50-seed run is
 //! `FEEDDRIVE_SEEDS=50 cargo test --test identify_realistic -- --ignored documented_run
-//! --nocapture` (`docs/identify_vs_sdypy.md`; measured there: 96.4 % of 590 modes found,
-//! 0.06 spurious per draw). Seeds 1–24 here: 97.7 % of 264, none spurious.
+//! --nocapture` (`docs/identify_vs_sdypy.md`; measured there: 99.8 % of 590 modes found,
+//! none spurious; on seeds 3001–3100, not looked at, 99.2 % of 1152 and 1 spurious). Seeds
+//! 1–24 here: 99.2 % of 264, none spurious.
 
 use feeddrive::identify::realistic::{draw, score, Score};
 use feeddrive::identify::{estimate_noise, identify_position, IdentifyOptions};
@@ -248,6 +249,34 @@ fn every_mode_four_times_over_the_floor_is_found() {
     // before the sub-bands held their neighbours' modes)
     assert!(quantile(&mut t.f_err, 0.95) < 6e-3);
     assert!(quantile(&mut t.z_err, 0.95) < 0.35);
+}
+
+/// The documented draws a rule of `src/identify/augment.rs` or `modal.rs` cites, each whole:
+/// 1006 (a 31.1/32.0 Hz pair 0.9 Hz apart), 1039 (a stray pole refined onto a missed mode),
+/// 1003 (a broad pole at the band's top, standing for a mode beyond it, bent a 935 Hz mode
+/// while the damping bound was loose), 2021 (a new pole held at its window's fit), 2083 (the
+/// flank of a mode above the band drew every proposal, until the top sub-band could hold a
+/// pole beyond it). Each: every mode ≥ 4× the floor found, none spurious.
+#[test]
+fn the_draws_the_rules_cite_are_identified_whole() {
+    for seed in [1003, 1006, 1039, 2021, 2083] {
+        let d = draw(seed, 0.2);
+        let r = identify_position(&d.data, &IdentifyOptions::default()).unwrap();
+        let ident: Vec<(f64, f64)> = r
+            .modes
+            .iter()
+            .map(|m| (m.freq_hz, m.damping_ratio))
+            .collect();
+        let s = score(&d.modes, &ident, 4.0);
+        assert!(
+            s.found == s.required && s.spurious == 0,
+            "seed {seed}: {} of {} found, {} spurious, missed {:?}",
+            s.found,
+            s.required,
+            s.spurious,
+            s.missed
+        );
+    }
 }
 
 /// The documented run: `FEEDDRIVE_SEEDS` draws (default 50) from seed `FEEDDRIVE_FIRST_SEED`

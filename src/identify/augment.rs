@@ -25,7 +25,14 @@
 //! already known outside the sub-band within a factor 2 (`guests`): held where their own
 //! sub-band put them, they shape the fit and are never reported by this one (more distant
 //! ones, up to a factor 3, lost 2 % of the modes: their residues soak up the residual
-//! terms' part).
+//! terms' part). The top sub-band's model may likewise take a pole above the data's band
+//! (`helpers_to`), held once added and never reported: the flank of a mode beyond the band
+//! is more than the residual terms can stand for.
+//!
+//! An addition's damping is bounded by the sub-band's diagram modes that the lines resolve
+//! (else the position's): a stray diagram pole on a line (ζ 0.0004) must not refuse a 1.5 %
+//! mode. Where an addition frees such a stray pole and it runs out of the band, the
+//! refinement is repeated with it held.
 
 use super::lscf::{pole_damping, pole_freq_hz, pole_from, BandFrf};
 use super::lsfd;
@@ -224,6 +231,12 @@ pub(crate) fn line_peak_at(a: Complex64, s: Complex64, omega: &[f64]) -> (f64, u
     }
 }
 
+/// The pole `s` is resolved by lines `df_hz` apart: its half-power band `2ζf` spans at least
+/// one line.
+pub(crate) fn resolves(s: Complex64, df_hz: f64) -> bool {
+    2.0 * pole_damping(s) * pole_freq_hz(s) >= df_hz
+}
+
 /// The line peak ([`line_peak`]) of every pole in every channel over the noise at the pole
 /// (`noise_at(o, f_hz)`), largest over the channels.
 fn peak_over_noise(
@@ -254,7 +267,8 @@ pub(crate) struct Augmented {
     pub poles: Vec<Complex64>,
     /// Which of them were added here.
     pub added: Vec<bool>,
-    /// Which of them are the caller's guests (modes outside the sub-band).
+    /// Which of them are not the sub-band's modes: the caller's guests (modes outside the
+    /// sub-band) and the helpers above the data's band.
     pub guest: Vec<bool>,
     /// The poles were replaced by their variable-projection refinement.
     pub refined: bool,
@@ -271,7 +285,10 @@ pub(crate) struct Augmented {
 
 /// Add poles to `poles` (the sub-band `(lo, hi)`'s LSCF modes) until the fit of `frfs`
 /// (weighted by `1/σ`) is at the noise in `core`, or nothing more can be added. `guests`:
-/// modes known outside the band, held in the model (not the sub-band's modes).
+/// modes known outside the band, held in the model (not the sub-band's modes);
+/// `zeta_typical`: the median damping ratio of the position's diagram modes that the lines
+/// resolve (0: none); `helpers_to`: for the sub-band at the data's top, the highest
+/// frequency a held helper pole above the band may have (None: no helpers).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn augment(
     frfs: &[BandFrf],
@@ -282,15 +299,25 @@ pub(crate) fn augment(
     max_damping: f64,
     min_sep: &dyn Fn(f64) -> f64,
     min_peak_over_noise: f64,
+    zeta_typical: f64,
+    helpers_to: Option<f64>,
     noise_at: &dyn Fn(usize, f64) -> f64,
 ) -> Augmented {
-    // the caller's guests (held, see below) lie outside the band; the other poles in it
-    let held_guest = |r: usize| r >= poles.len() && r < poles.len() + guests.len();
-    let physical = |p: &[Complex64]| {
-        p.iter().enumerate().all(|(r, s)| {
-            let (f, z) = (pole_freq_hz(*s), pole_damping(*s));
-            held_guest(r) || (f >= band.0 && f <= band.1 && z > 0.0 && z < max_damping)
-        })
+    let in_band = |s: Complex64| {
+        let (f, z) = (pole_freq_hz(s), pole_damping(s));
+        f >= band.0 && f <= band.1 && z > 0.0 && z < max_damping
+    };
+    // a pole above the data's band that stands for a mode beyond it (see `helpers_to`)
+    let helper = |s: Complex64| {
+        let (f, z) = (pole_freq_hz(s), pole_damping(s));
+        helpers_to.is_some_and(|top| f > band.1 && f <= top && z > 0.0 && z < max_damping)
+    };
+    // the held poles (the caller's guests, the helpers) may lie outside the band; the others
+    // in it
+    let physical = |p: &[Complex64], held: &[bool]| {
+        p.iter()
+            .enumerate()
+            .all(|(r, s)| held.get(r).copied().unwrap_or(false) || in_band(*s))
     };
     let omega_max = TAU * band.1 * 2.0;
     let df = frfs
@@ -298,18 +325,41 @@ pub(crate) fn augment(
         .filter(|f| f.omega.len() > 1)
         .map(|f| (f.omega[f.omega.len() - 1] - f.omega[0]) / TAU / (f.omega.len() - 1) as f64)
         .fold(0.0, f64::max);
+    // the damping of the sub-band's own diagram modes that the lines resolve, else of the
+    // position's, else of its own unresolved ones: one stray diagram pole on a line (ζ
+    // 0.0004) otherwise capped every addition at ADDED_DAMPING_MIN (measured: null FRF draw
+    // 1013 of the diagnosis trials, a 143.0/144.7 Hz pair at 1.5 % refused in 106-212 Hz, and
+    // a spurious 159.8 Hz pole at 0.23 % taken); the beam's modes, all narrower than a line,
+    // keep their own
     let zeta_added_max = if poles.is_empty() {
         ADDED_DAMPING_ALONE
     } else {
-        let mut z: Vec<f64> = poles.iter().map(|s| pole_damping(*s)).collect();
-        (ADDED_DAMPING_FACTOR * super::noise::median(&mut z)).max(ADDED_DAMPING_MIN)
+        let mut resolved: Vec<f64> = poles
+            .iter()
+            .filter(|s| resolves(**s, df))
+            .map(|s| pole_damping(*s))
+            .collect();
+        let typical = if !resolved.is_empty() {
+            super::noise::median(&mut resolved)
+        } else if zeta_typical > 0.0 {
+            zeta_typical
+        } else {
+            let mut z: Vec<f64> = poles.iter().map(|s| pole_damping(*s)).collect();
+            super::noise::median(&mut z)
+        };
+        (ADDED_DAMPING_FACTOR * typical).max(ADDED_DAMPING_MIN)
     };
     let mut cur = poles.to_vec();
     cur.extend_from_slice(guests);
     let mut added = vec![false; cur.len()];
     let mut guest: Vec<bool> = (0..cur.len()).map(|r| r >= poles.len()).collect();
-    // the caller's guests are held: the sub-band's lines hardly see them
-    let fixed = |n: usize| -> Vec<bool> { (0..n).map(held_guest).collect() };
+    // the caller's guests and the helpers are held: the sub-band's lines hardly see them
+    let mut held = guest.clone();
+    let fixed = |held: &[bool], n: usize| -> Vec<bool> {
+        (0..n)
+            .map(|r| held.get(r).copied().unwrap_or(false))
+            .collect()
+    };
     let mut refined = false;
     let mut relocated = false;
     let cost = |p: &[Complex64]| lsfd::lsfd(frfs, p).map(|f| f.cost);
@@ -325,34 +375,54 @@ pub(crate) fn augment(
     // a model with one pole more (the last) is kept if the new pole is physical, distinct,
     // resolved, narrow, moved from where it was proposed, lowers the cost by more than
     // MIN_GAIN below `c0` and stands above the noise: its cost, else None
-    let acceptable = |p: &[Complex64], proposed: Complex64, c0: f64| -> Option<f64> {
-        let new = *p.last()?;
-        let f_new = pole_freq_hz(new);
-        let distinct = p[..p.len() - 1]
-            .iter()
-            .all(|s| (pole_freq_hz(*s) - f_new).abs() > min_sep(f_new));
-        // an added mode must be resolved by the lines (half-power band ≥ one line) and
-        // not much wider than the modes of the diagram (a broad pole that soaks up a
-        // misfit of the residual terms is no mode)
-        let z_new = pole_damping(new);
-        let resolved = 2.0 * z_new * f_new >= df;
-        let narrow = z_new <= zeta_added_max;
-        // a pole still where it was proposed (on a line, at the start damping) was fitted
-        // by its residue alone: no refinement found a pole there, and a residue at any
-        // frequency lowers the cost of a misfit window (measured: null FRF draw 1022 of
-        // the diagnosis trials, poles at 149.0 and 161.5 Hz with ζ 0.0050 beside a true
-        // pair at 142.4/144.1 Hz, 4 % and 12 % off)
-        let moved = (new - proposed).norm() > 1e-6 * proposed.norm();
-        // a real mode elsewhere in the sub-band (missed by LSCF) is as welcome (`physical`
-        // holds it in the band: a pole outside it, standing for a mode beyond the data's band,
-        // also soaks up the residual terms' misfit of noise-free data, e.g. the 2-DOF
-        // accelerances of `tests/identify_uff.rs`, and then a spurious mode inside)
-        if !(physical(p) && distinct && resolved && narrow && moved) {
-            return None;
+    let acceptable =
+        |p: &[Complex64], held: &[bool], proposed: Complex64, c0: f64| -> Option<f64> {
+            let new = *p.last()?;
+            let f_new = pole_freq_hz(new);
+            let distinct = p[..p.len() - 1]
+                .iter()
+                .all(|s| (pole_freq_hz(*s) - f_new).abs() > min_sep(f_new));
+            // an added mode must be resolved by the lines (half-power band ≥ one line) and
+            // not much wider than the modes of the diagram (a broad pole that soaks up a
+            // misfit of the residual terms is no mode)
+            let resolved = resolves(new, df);
+            let narrow = pole_damping(new) <= zeta_added_max;
+            // a pole still where it was proposed (on a line, at the start damping) was fitted
+            // by its residue alone: no refinement found a pole there, and a residue at any
+            // frequency lowers the cost of a misfit window (measured: null FRF draw 1022 of
+            // the diagnosis trials, poles at 149.0 and 161.5 Hz with ζ 0.0050 beside a true
+            // pair at 142.4/144.1 Hz, 4 % and 12 % off)
+            let moved = (new - proposed).norm() > 1e-6 * proposed.norm();
+            // a real mode elsewhere in the sub-band (missed by LSCF) is as welcome; the poles
+            // stay in the band, but for a helper above the data's top (`helpers_to`): poles
+            // outside every sub-band also soaked up the residual terms' misfit of noise-free
+            // data, e.g. the 2-DOF accelerances of `tests/identify_uff.rs`, and then a spurious
+            // mode came inside
+            let n = p.len() - 1;
+            let placed = physical(&p[..n], held) && (in_band(new) || helper(new));
+            if !(placed && distinct && resolved && narrow && moved) {
+                return None;
+            }
+            let c1 = cost(p)?;
+            let pk = peak_over_noise(frfs, p, noise_at)?;
+            (c0 - c1 > MIN_GAIN && *pk.last()? >= min_peak_over_noise).then_some(c1)
+        };
+    // a refinement of `trial` with `mask` held; where it runs poles other than the new one
+    // (the last) out of the band, again with those held too: a stray diagram pole (on a line
+    // at the sub-band's edge, ζ 0.0004) that the new pole frees runs off to 6 Hz, and the new
+    // mode was refused as unphysical (measured: null FRF draw 1013 of the diagnosis trials,
+    // a 144.1 Hz mode 11× the noise)
+    let refine_holding_leavers = |trial: &[Complex64], mut mask: Vec<bool>| {
+        let (p, _) = lsfd::refine_some(frfs, trial, &mask, omega_max, 30)?;
+        let n = p.len();
+        let leavers: Vec<usize> = (0..n - 1).filter(|&r| !mask[r] && !in_band(p[r])).collect();
+        if leavers.is_empty() {
+            return Some(p);
         }
-        let c1 = cost(p)?;
-        let pk = peak_over_noise(frfs, p, noise_at)?;
-        (c0 - c1 > MIN_GAIN && *pk.last()? >= min_peak_over_noise).then_some(c1)
+        for r in leavers {
+            mask[r] = true;
+        }
+        lsfd::refine_some(frfs, trial, &mask, omega_max, 30).map(|(p, _)| p)
     };
     let mut exclude: Vec<(f64, f64)> = Vec::new();
     let mut mis = misfits(frfs, &e2, core, &exclude);
@@ -369,9 +439,9 @@ pub(crate) fn augment(
             base_cost = cost(&cur);
             if !cur.is_empty() {
                 if let Some((p, _)) =
-                    lsfd::refine_some(frfs, &cur, &fixed(cur.len()), omega_max, 40)
+                    lsfd::refine_some(frfs, &cur, &fixed(&held, cur.len()), omega_max, 40)
                 {
-                    if physical(&p) && p.len() == cur.len() {
+                    if physical(&p, &held) && p.len() == cur.len() {
                         // a pole that left its window for another mode (beyond ±HALF_WIDTH)
                         let moved_on = cur.iter().zip(&p).any(|(a, b)| {
                             (pole_freq_hz(*b) / pole_freq_hz(*a) - 1.0).abs() > HALF_WIDTH
@@ -429,25 +499,28 @@ pub(crate) fn augment(
         // of another window still dominates the cost, the free refinement runs the new pole
         // there; measured: documented draw 2021, 33.2 Hz found on its window, sent to
         // 36.1 Hz at ζ 0.66 by the tail of an 89.5 Hz mode the sub-band lacked yet)
-        let mut held = fixed(trial.len());
-        if let Some(h) = held.last_mut() {
+        let mut held_new = fixed(&held, trial.len());
+        if let Some(h) = held_new.last_mut() {
             *h = true;
         }
         let mut best: Option<(Vec<Complex64>, f64)> = None;
-        for mask in [fixed(trial.len()), held] {
-            let Some((p, _)) = lsfd::refine_some(frfs, &trial, &mask, omega_max, 30) else {
+        for mask in [fixed(&held, trial.len()), held_new] {
+            let Some(p) = refine_holding_leavers(&trial, mask) else {
                 continue;
             };
-            if let Some(c1) = acceptable(&p, proposed, c0) {
+            if let Some(c1) = acceptable(&p, &held, proposed, c0) {
                 if best.as_ref().is_none_or(|b| c1 < b.1) {
                     best = Some((p, c1));
                 }
             }
         }
         if let Some((p, c1)) = best {
+            // a helper above the band is held from now on and not the sub-band's mode
+            let beyond = p.last().is_some_and(|s| !in_band(*s));
             cur = p;
             added.push(true);
-            guest.push(false);
+            guest.push(beyond);
+            held.push(beyond);
             refined = true;
             base_cost = Some(c1);
             // the model changed: windows refused before may now take a mode

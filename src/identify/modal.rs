@@ -184,6 +184,13 @@ fn rel_error(a: &[Complex64], b: &[Complex64]) -> f64 {
 /// band's poles lose 9 % of the modes to ill-conditioned residues, a factor of 1.3 or 2 none).
 const NEAR: f64 = 2.0;
 
+/// The top sub-band's model may hold poles up to this factor above the data's band: a mode
+/// just beyond it, whose flank the top lines show, is more than the two residual terms can
+/// stand for (measured: documented draw 2083 of `tests/identify_realistic.rs`, the tail of
+/// a mode near 1.8 kHz above 1.5 kHz drew every proposal and a 1059.5 Hz mode 94× the floor
+/// was never proposed). Such poles are held once added and never reported.
+const HELPERS_TO: f64 = 1.5;
+
 /// A window of the final fit is reported if its worst channel's rms residual is at least
 /// this multiple of the channel's noise (and it stands out, see `augment::misfits`).
 const WARN_RATIO: f64 = 1.5;
@@ -436,6 +443,17 @@ fn identify_at_order(
                 .collect()
         })
         .collect();
+    // the typical damping of the position's modes the lines resolve (an addition's bound,
+    // `augment.rs`)
+    let zeta_typical = {
+        let mut z: Vec<f64> = diagrammed
+            .iter()
+            .flat_map(|d| d.lscf_poles.iter())
+            .filter(|s| augment::resolves(**s, df))
+            .map(|s| pole_damping(*s))
+            .collect();
+        super::noise::median(&mut z)
+    };
     for (i, dg) in diagrammed.iter().enumerate() {
         let (sb, subn, clusters, lscf_poles) = (&dg.sb, &dg.subn, &dg.clusters, &dg.lscf_poles);
         let outer = (sb.lo / NEAR, sb.hi * NEAR);
@@ -466,6 +484,8 @@ fn identify_at_order(
             opts.max_damping,
             &min_sep_added,
             opts.min_peak_over_noise,
+            zeta_typical,
+            (sb.hi >= f_top - 0.5 * df).then_some(HELPERS_TO * f_top),
             &at,
         );
         // without additions or a better refinement (`Augmented::relocated`), the LSCF values
