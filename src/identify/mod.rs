@@ -86,6 +86,7 @@ mod select;
 mod shapes;
 mod stabilisation;
 mod subband;
+mod subband_modes;
 
 pub use crosscheck::{DampingCheck, RealPartExtrema};
 pub use error::IdentifyError;

@@ -4,11 +4,12 @@
 
 use super::augment::{self, restrict};
 use super::crosscheck::{self, DampingCheck};
-use super::lscf::{pole_damping, pole_freq_hz, pole_from, BandFrf, Lscf};
+use super::lscf::{pole_damping, pole_freq_hz, BandFrf};
 use super::lsfd;
 use super::noise::{self, NoiseModel};
-use super::stabilisation::{self, StabilisationDiagram, StabilityRules};
+use super::stabilisation::{StabilisationDiagram, StabilityRules};
 use super::subband;
+use super::subband_modes;
 use super::{IdentifyError, IdentifyOptions, PositionFrfs, Weighting};
 use num_complex::Complex64;
 use serde::Serialize;
@@ -182,31 +183,13 @@ fn rel_error(a: &[Complex64], b: &[Complex64]) -> f64 {
 /// A sub-band's residue fit includes the poles within this factor below its lowest and
 /// above its highest line (measured on the draws of `tests/identify_realistic.rs`: all the
 /// band's poles lose 9 % of the modes to ill-conditioned residues, a factor of 1.3 or 2 none).
-const NEAR: f64 = 2.0;
-
-/// The top sub-band's model may hold poles up to this factor above the data's band: a mode
-/// just beyond it, whose flank the top lines show, is more than the two residual terms can
-/// stand for (measured: documented draw 2083 of `tests/identify_realistic.rs`, the tail of
-/// a mode near 1.8 kHz above 1.5 kHz drew every proposal and a 1059.5 Hz mode 94× the floor
-/// was never proposed). Such poles are held once added and never reported.
-const HELPERS_TO: f64 = 1.5;
+pub(super) const NEAR: f64 = 2.0;
 
 /// A window of the final fit is reported if its worst channel's rms residual is at least
 /// this multiple of the channel's noise (and it stands out, see `augment::misfits`).
 const WARN_RATIO: f64 = 1.5;
 /// At most this many windows are reported per position, worst first.
 const MAX_WARNINGS: usize = 5;
-
-/// One mode of a sub-band's core.
-struct Found {
-    /// Index of the sub-band whose core holds it.
-    subband: usize,
-    pole: Complex64,
-    lscf: (f64, f64),
-    stable_count: usize,
-    /// Residue per channel (the sub-band's LSFD).
-    residues: Vec<Complex64>,
-}
 
 /// Identify the modes of one table position from its FRFs (all channels share the poles).
 ///
@@ -373,191 +356,24 @@ fn identify_at_order(
         cluster_tol: opts.cluster_tol,
         min_stable: ((opts.min_stable_fraction * orders.len() as f64).ceil() as usize).max(3),
     };
-    let noise_at = |o: usize, _f: f64, h_abs: f64| noise_models[o].sigma(h_abs);
-    // two modes of neighbouring sub-bands are one if closer than the clustering tolerance or
-    // two lines
-    let min_sep = |f: f64| (opts.cluster_tol * f).max(2.0 * df);
-    // a mode added in a sub-band is another than its poles if more than the clustering
-    // tolerance or one line away: at 1.5 % damping and 0.5 Hz lines, a pair 3 % apart at
-    // 30 Hz is 0.9 Hz apart (measured: the 31.1/32.0 Hz pair of the documented draw 1006,
-    // 139× and 474× the floor in different channels, lost the weaker to the two-line rule)
-    let min_sep_added = |f: f64| (opts.cluster_tol * f).max(df);
     let subbands = subband::split((f_bottom, f_top), df);
-    let mut found: Vec<Found> = Vec::new();
-    let mut diagram_poles = Vec::new();
     let mut synth: Vec<Vec<Complex64>> = frfs
         .iter()
         .map(|f| vec![Complex64::new(0.0, 0.0); f.h.len()])
         .collect();
-    // first the stabilisation diagram of every sub-band, so that each sub-band's model can
-    // hold the modes its neighbours found outside it (`augment.rs`)
-    struct Diagrammed {
-        sb: subband::SubBand,
-        subn: Vec<BandFrf>,
-        clusters: Vec<stabilisation::Cluster>,
-        lscf_poles: Vec<Complex64>,
-    }
-    let mut diagrammed: Vec<Diagrammed> = Vec::new();
-    for sb in &subbands {
-        let sub = restrict(&frfs, sb.lo, sb.hi);
-        let subn = restrict(&noisew, sb.lo, sb.hi);
-        let lines = sub.iter().map(|f| f.omega.len()).min().unwrap_or(0);
-        if lines < 8 {
-            continue;
-        }
-        let n_max = opts.max_order.min(lines - 1);
-        let sb_top = sub
-            .iter()
-            .flat_map(|f| f.omega.last().copied())
-            .fold(0.0, f64::max)
-            / TAU;
-        let lscf = Lscf::new(&sub, sb_top, n_max, x);
-        let sb_orders: Vec<usize> = (2..=n_max).collect();
-        let d = stabilisation::diagram(&lscf, &sb_orders, (sb.lo, sb.hi), &rules)?;
-        let clusters = stabilisation::cluster(&d, &rules);
-        diagram_poles.extend(
-            d.poles
-                .iter()
-                .filter(|p| p.freq_hz >= sb.core.0 && p.freq_hz <= sb.core.1)
-                .copied(),
-        );
-        let lscf_poles: Vec<Complex64> = clusters
-            .iter()
-            .map(|c| pole_from(c.freq_hz, c.damping_ratio))
-            .collect();
-        diagrammed.push(Diagrammed {
-            sb: *sb,
-            subn,
-            clusters,
-            lscf_poles,
-        });
-    }
-    // the modes known so far, per sub-band's core: the diagram's, then the augmented ones
-    let mut known: Vec<Vec<Complex64>> = diagrammed
-        .iter()
-        .map(|d| {
-            d.lscf_poles
-                .iter()
-                .copied()
-                .filter(|s| (d.sb.core.0..=d.sb.core.1).contains(&pole_freq_hz(*s)))
-                .collect()
-        })
-        .collect();
-    // the typical damping of the position's modes the lines resolve (an addition's bound,
-    // `augment.rs`)
-    let zeta_typical = {
-        let mut z: Vec<f64> = diagrammed
-            .iter()
-            .flat_map(|d| d.lscf_poles.iter())
-            .filter(|s| augment::resolves(**s, df))
-            .map(|s| pole_damping(*s))
-            .collect();
-        super::noise::median(&mut z)
+    let setting = subband_modes::Setting {
+        frfs: &frfs,
+        noisew: &noisew,
+        noise_models: &noise_models,
+        rules: &rules,
+        opts,
+        position_m: x,
+        df,
+        f_top,
     };
-    for (i, dg) in diagrammed.iter().enumerate() {
-        let (sb, subn, clusters, lscf_poles) = (&dg.sb, &dg.subn, &dg.clusters, &dg.lscf_poles);
-        let outer = (sb.lo / NEAR, sb.hi * NEAR);
-        let guests: Vec<Complex64> = known
-            .iter()
-            .flatten()
-            .copied()
-            .filter(|s| {
-                let f = pole_freq_hz(*s);
-                (f < sb.lo || f > sb.hi) && f >= outer.0 && f <= outer.1
-            })
-            .collect();
-        // the noise at a pole: from the measured |H| at the nearest line
-        let at = |o: usize, f: f64| {
-            let fr = &subn[o];
-            let k = fr
-                .omega
-                .partition_point(|&w| w < TAU * f)
-                .min(fr.omega.len() - 1);
-            noise_at(o, f, fr.h[k].norm())
-        };
-        let aug = augment::augment(
-            subn,
-            lscf_poles,
-            &guests,
-            (sb.lo, sb.hi),
-            sb.core,
-            opts.max_damping,
-            &min_sep_added,
-            opts.min_peak_over_noise,
-            zeta_typical,
-            (sb.hi >= f_top - 0.5 * df).then_some(HELPERS_TO * f_top),
-            &at,
-        );
-        // without additions or a better refinement (`Augmented::relocated`), the LSCF values
-        // unless refinement was asked for
-        let use_refined = aug.added.iter().any(|&a| a) || aug.relocated || opts.refine;
-        let poles: Vec<Complex64> = if use_refined && aug.refined {
-            aug.poles.clone()
-        } else if opts.refine {
-            match lsfd::refine(subn, lscf_poles, TAU * sb.hi * 2.0, 60) {
-                Some((p, _))
-                    if p.iter().all(|s| {
-                        let (f, z) = (pole_freq_hz(*s), pole_damping(*s));
-                        f >= sb.lo && f <= sb.hi && z > 0.0 && z < opts.max_damping
-                    }) =>
-                {
-                    p
-                }
-                _ => lscf_poles.clone(),
-            }
-        } else {
-            lscf_poles.clone()
-        };
-        let own = |r: usize| !(use_refined && aug.refined && aug.guest[r]);
-        known[i] = poles
-            .iter()
-            .enumerate()
-            .filter(|&(r, s)| own(r) && (sb.core.0..=sb.core.1).contains(&pole_freq_hz(*s)))
-            .map(|(_, s)| *s)
-            .collect();
-        for (r, &s) in poles.iter().enumerate() {
-            let f = pole_freq_hz(s);
-            if !own(r) || f < sb.core.0 || f > sb.core.1 {
-                continue;
-            }
-            let (lscf, count) = match clusters.get(r) {
-                Some(c) if !aug.added.get(r).copied().unwrap_or(false) => {
-                    ((c.freq_hz, c.damping_ratio), c.count)
-                }
-                _ => ((f, pole_damping(s)), 0),
-            };
-            found.push(Found {
-                subband: i,
-                pole: s,
-                lscf,
-                stable_count: count,
-                residues: Vec::new(),
-            });
-        }
-    }
-    // merge modes that are one: of neighbouring sub-bands within `min_sep`, of one sub-band
-    // within `min_sep_added` (later refinements may bring two poles together: a 319.49/319.90
-    // Hz pair of one mode made a null FRF draw of the diagnosis trials `unexplained`)
-    found.sort_by(|a, b| pole_freq_hz(a.pole).total_cmp(&pole_freq_hz(b.pole)));
-    let mut merged: Vec<Found> = Vec::new();
-    for m in found {
-        let f = pole_freq_hz(m.pole);
-        match merged.last_mut() {
-            Some(l)
-                if (f - pole_freq_hz(l.pole)).abs()
-                    < if l.subband == m.subband {
-                        min_sep_added(f)
-                    } else {
-                        min_sep(f)
-                    } =>
-            {
-                if m.stable_count > l.stable_count {
-                    *l = m;
-                }
-            }
-            _ => merged.push(m),
-        }
-    }
+    let (diagrammed, diagram_poles) = subband_modes::diagrams(&setting, &subbands)?;
+    let found = subband_modes::augmented(&setting, &diagrammed);
+    let mut merged = subband_modes::merged(&setting, found);
     let poles: Vec<Complex64> = merged.iter().map(|m| m.pole).collect();
     // residues per sub-band, with the poles of the band within a factor NEAR of it (the
     // modes just outside a sub-band are poles of its model, not left to its two residual
