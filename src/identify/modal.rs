@@ -2,10 +2,9 @@
 //! clustering, pole refinement, LSFD residues, participation per channel, fit quality and the
 //! damping cross-checks.
 
-use super::augment::{self, restrict};
+use super::augment;
 use super::crosscheck::{self, DampingCheck};
 use super::lscf::{pole_damping, pole_freq_hz, BandFrf};
-use super::lsfd;
 use super::noise::{self, NoiseModel};
 use super::stabilisation::{StabilisationDiagram, StabilityRules};
 use super::subband;
@@ -296,36 +295,7 @@ fn identify_at_order(
         .fold((f64::INFINITY, 0.0f64), |(a, b), f| (a.min(f), b.max(f)));
     let band = opts.band.unwrap_or((lo_all, hi_all));
     let (noisew, noise_models, kept) = band_frfs(data, band);
-    if noisew.is_empty() {
-        return Err(IdentifyError::EmptyBand {
-            position_m: x,
-            from_hz: band.0,
-            to_hz: band.1,
-        });
-    }
-    let needed = opts.max_order + 1;
-    if let Some(short) = noisew
-        .iter()
-        .map(|f| f.omega.len())
-        .min()
-        .filter(|&n| n < needed)
-    {
-        return Err(IdentifyError::TooFewLines {
-            position_m: x,
-            lines: short,
-            order: opts.max_order,
-            needed,
-        });
-    }
-    if noisew
-        .iter()
-        .all(|f| f.h.iter().all(|z| z.norm_sqr() == 0.0))
-    {
-        return Err(IdentifyError::Singular {
-            position_m: x,
-            what: "the FRFs (all zero)".into(),
-        });
-    }
+    usable(&noisew, opts, x, band)?;
     let frfs = reweighted(&noisew, opts.weighting);
     let f_top = noisew
         .iter()
@@ -357,10 +327,6 @@ fn identify_at_order(
         min_stable: ((opts.min_stable_fraction * orders.len() as f64).ceil() as usize).max(3),
     };
     let subbands = subband::split((f_bottom, f_top), df);
-    let mut synth: Vec<Vec<Complex64>> = frfs
-        .iter()
-        .map(|f| vec![Complex64::new(0.0, 0.0); f.h.len()])
-        .collect();
     let setting = subband_modes::Setting {
         frfs: &frfs,
         noisew: &noisew,
@@ -374,42 +340,7 @@ fn identify_at_order(
     let (diagrammed, diagram_poles) = subband_modes::diagrams(&setting, &subbands)?;
     let found = subband_modes::augmented(&setting, &diagrammed);
     let mut merged = subband_modes::merged(&setting, found);
-    let poles: Vec<Complex64> = merged.iter().map(|m| m.pole).collect();
-    // residues per sub-band, with the poles of the band within a factor NEAR of it (the
-    // modes just outside a sub-band are poles of its model, not left to its two residual
-    // terms; the far ones are, as their terms are there nearly those of the residuals), and
-    // the model on the core's lines
-    for sb in &subbands {
-        let sub = restrict(&frfs, sb.lo, sb.hi);
-        let near: Vec<usize> = (0..poles.len())
-            .filter(|&r| {
-                let f = pole_freq_hz(poles[r]);
-                f >= sb.lo / NEAR && f <= sb.hi * NEAR
-            })
-            .collect();
-        let sp: Vec<Complex64> = near.iter().map(|&r| poles[r]).collect();
-        let Some(sfit) = lsfd::lsfd(&sub, &sp) else {
-            return Err(IdentifyError::Singular {
-                position_m: x,
-                what: format!("the LSFD residue fit of {:.1}-{:.1} Hz", sb.lo, sb.hi),
-            });
-        };
-        for (o, f) in frfs.iter().enumerate() {
-            let (a, b) = (
-                f.omega.partition_point(|&w| w < TAU * sb.core.0),
-                f.omega.partition_point(|&w| w <= TAU * sb.core.1),
-            );
-            let m = lsfd::synthesise(&sp, &sfit, o, f.order, &f.omega[a..b]);
-            synth[o][a..b].copy_from_slice(&m);
-        }
-        for (j, &r) in near.iter().enumerate() {
-            let f = pole_freq_hz(poles[r]);
-            if f < sb.core.0 || f > sb.core.1 {
-                continue;
-            }
-            merged[r].residues = (0..sub.len()).map(|o| sfit.residues[o][j]).collect();
-        }
-    }
+    let synth = subband_modes::residues(&frfs, &subbands, &mut merged, x)?;
     // normalised residuals of the stitched model (noise from the model's |H|)
     let e2: Vec<Vec<f64>> = noisew
         .iter()
@@ -436,11 +367,47 @@ fn identify_at_order(
         })
         .collect();
     let label = data.label();
+    let mut warnings = misfit_warnings(&noisew, &e2, (f_bottom, f_top), &names, &label);
+    let modes = report_modes(&frfs, &names, &noise_models, &synth, &merged, band, opts);
+    if modes.is_empty() {
+        warnings.push(format!(
+            "{label}: no mode found in {:.1}-{:.1} Hz",
+            f_bottom, f_top
+        ));
+    }
+    let mut all = diagram_poles;
+    all.sort_by(|a, b| a.order.cmp(&b.order).then(a.freq_hz.total_cmp(&b.freq_hz)));
+    Ok(PositionModal {
+        position_m: x,
+        label,
+        band_hz: (f_bottom, f_top),
+        modes,
+        fit: channel_fit,
+        refinement_steps: 0,
+        diagram: StabilisationDiagram {
+            from_hz: f_bottom,
+            to_hz: f_top,
+            orders,
+            poles: all,
+            tolerances: rules.tolerances(),
+        },
+        subbands_hz: subbands.iter().map(|s| (s.lo, s.hi)).collect(),
+        warnings,
+    })
+}
+
+/// The windows where the stitched model is still above the noise, as warnings: a window
+/// counts if its worst channel's rms residual is ≥ [`WARN_RATIO`]× its noise; worst first, at
+/// most [`MAX_WARNINGS`] of them. `e2`: the normalised squared residuals per channel and line.
+fn misfit_warnings(
+    noisew: &[BandFrf],
+    e2: &[Vec<f64>],
+    (f_bottom, f_top): (f64, f64),
+    names: &[String],
+    label: &str,
+) -> Vec<String> {
     let mut warnings = Vec::new();
-    // windows where the stitched model is still above the noise
-    // (a window counts if its worst channel's rms residual is ≥ WARN_RATIO× its noise; the
-    // windows are listed worst first, at most MAX_WARNINGS of them)
-    let mut global_mis = augment::misfits(&noisew, &e2, (f_bottom, f_top), &[]);
+    let mut global_mis = augment::misfits(noisew, e2, (f_bottom, f_top), &[]);
     global_mis.retain(|g| g.worst.1 >= WARN_RATIO);
     for g in global_mis.iter().take(MAX_WARNINGS) {
         warnings.push(format!(
@@ -458,6 +425,23 @@ fn identify_at_order(
             global_mis.len() - MAX_WARNINGS
         ));
     }
+    warnings
+}
+
+/// The report of every merged mode that shows in some channel, ascending in frequency: per
+/// channel its residue, line peak, visibility and peak over noise; its local fit error and
+/// damping cross-check in the channel where it stands highest. `synth`: the stitched model
+/// per channel and line.
+fn report_modes(
+    frfs: &[BandFrf],
+    names: &[String],
+    noise_models: &[NoiseModel],
+    synth: &[Vec<Complex64>],
+    merged: &[subband_modes::Found],
+    band: (f64, f64),
+    opts: &IdentifyOptions,
+) -> Vec<IdentifiedMode> {
+    let poles: Vec<Complex64> = merged.iter().map(|m| m.pole).collect();
     // ascending frequency
     let mut perm: Vec<usize> = (0..poles.len()).collect();
     perm.sort_by(|&a, &b| pole_freq_hz(poles[a]).total_cmp(&pole_freq_hz(poles[b])));
@@ -548,29 +532,46 @@ fn identify_at_order(
             damping_check,
         });
     }
-    if modes.is_empty() {
-        warnings.push(format!(
-            "{label}: no mode found in {:.1}-{:.1} Hz",
-            f_bottom, f_top
-        ));
+    modes
+}
+
+/// The band's FRFs `noisew` can be identified at `opts.max_order`: some lines in the band,
+/// at least `max_order + 1` of them in every channel, not all zero.
+fn usable(
+    noisew: &[BandFrf],
+    opts: &IdentifyOptions,
+    x: f64,
+    band: (f64, f64),
+) -> Result<(), IdentifyError> {
+    if noisew.is_empty() {
+        return Err(IdentifyError::EmptyBand {
+            position_m: x,
+            from_hz: band.0,
+            to_hz: band.1,
+        });
     }
-    let mut all = diagram_poles;
-    all.sort_by(|a, b| a.order.cmp(&b.order).then(a.freq_hz.total_cmp(&b.freq_hz)));
-    Ok(PositionModal {
-        position_m: x,
-        label,
-        band_hz: (f_bottom, f_top),
-        modes,
-        fit: channel_fit,
-        refinement_steps: 0,
-        diagram: StabilisationDiagram {
-            from_hz: f_bottom,
-            to_hz: f_top,
-            orders,
-            poles: all,
-            tolerances: rules.tolerances(),
-        },
-        subbands_hz: subbands.iter().map(|s| (s.lo, s.hi)).collect(),
-        warnings,
-    })
+    let needed = opts.max_order + 1;
+    if let Some(short) = noisew
+        .iter()
+        .map(|f| f.omega.len())
+        .min()
+        .filter(|&n| n < needed)
+    {
+        return Err(IdentifyError::TooFewLines {
+            position_m: x,
+            lines: short,
+            order: opts.max_order,
+            needed,
+        });
+    }
+    if noisew
+        .iter()
+        .all(|f| f.h.iter().all(|z| z.norm_sqr() == 0.0))
+    {
+        return Err(IdentifyError::Singular {
+            position_m: x,
+            what: "the FRFs (all zero)".into(),
+        });
+    }
+    Ok(())
 }

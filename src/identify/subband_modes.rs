@@ -269,3 +269,53 @@ pub(super) fn merged(st: &Setting<'_>, found: Vec<Found>) -> Vec<Found> {
     }
     merged
 }
+
+/// Pass 4: the residues of the merged modes, per sub-band, with the poles within a factor
+/// [`NEAR`] of it (the modes just outside a sub-band are poles of its model, not left to its
+/// two residual terms; the far ones are, as their terms are there nearly those of the
+/// residuals); each mode gets those of the sub-band whose core holds it. Returns the stitched
+/// model on the cores' lines, per channel of `frfs`.
+pub(super) fn residues(
+    frfs: &[BandFrf],
+    subbands: &[SubBand],
+    merged: &mut [Found],
+    x: f64,
+) -> Result<Vec<Vec<Complex64>>, IdentifyError> {
+    let mut synth: Vec<Vec<Complex64>> = frfs
+        .iter()
+        .map(|f| vec![Complex64::new(0.0, 0.0); f.h.len()])
+        .collect();
+    let poles: Vec<Complex64> = merged.iter().map(|m| m.pole).collect();
+    for sb in subbands {
+        let sub = restrict(frfs, sb.lo, sb.hi);
+        let near: Vec<usize> = (0..poles.len())
+            .filter(|&r| {
+                let f = pole_freq_hz(poles[r]);
+                f >= sb.lo / NEAR && f <= sb.hi * NEAR
+            })
+            .collect();
+        let sp: Vec<Complex64> = near.iter().map(|&r| poles[r]).collect();
+        let Some(sfit) = lsfd::lsfd(&sub, &sp) else {
+            return Err(IdentifyError::Singular {
+                position_m: x,
+                what: format!("the LSFD residue fit of {:.1}-{:.1} Hz", sb.lo, sb.hi),
+            });
+        };
+        for (o, f) in frfs.iter().enumerate() {
+            let (a, b) = (
+                f.omega.partition_point(|&w| w < TAU * sb.core.0),
+                f.omega.partition_point(|&w| w <= TAU * sb.core.1),
+            );
+            let m = lsfd::synthesise(&sp, &sfit, o, f.order, &f.omega[a..b]);
+            synth[o][a..b].copy_from_slice(&m);
+        }
+        for (j, &r) in near.iter().enumerate() {
+            let f = pole_freq_hz(poles[r]);
+            if f < sb.core.0 || f > sb.core.1 {
+                continue;
+            }
+            merged[r].residues = (0..sub.len()).map(|o| sfit.residues[o][j]).collect();
+        }
+    }
+    Ok(synth)
+}
