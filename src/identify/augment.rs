@@ -280,7 +280,7 @@ pub(crate) struct Augmented {
     /// a backlash in `tests/diagnose_levels.rs`). A mere gain of the cost is not enough: on
     /// the clean FRFs of `tests/diagnose_mac.rs` a 6 % gain bent a 748.6/766.6 Hz pair by
     /// 0.02 % and its residues by 8 %, where the diagram's values were right.
-    pub relocated: bool,
+    pub refinement_is_result: bool,
 }
 
 /// Add poles to `poles` (the sub-band `(lo, hi)`'s LSCF modes) until the fit of `frfs`
@@ -361,7 +361,7 @@ pub(crate) fn augment(
             .collect()
     };
     let mut refined = false;
-    let mut relocated = false;
+    let mut refinement_is_result = false;
     let cost = |p: &[Complex64]| lsfd::lsfd(frfs, p).map(|f| f.cost);
     let Some(e2) = residuals(frfs, &cur) else {
         return Augmented {
@@ -369,7 +369,7 @@ pub(crate) fn augment(
             added,
             guest,
             refined,
-            relocated,
+            refinement_is_result,
         };
     };
     // a model with one pole more (the last) is kept if the new pole is physical, distinct,
@@ -457,7 +457,7 @@ pub(crate) fn augment(
                             break;
                         };
                         mis = misfits(frfs, &e2, core, &exclude);
-                        relocated = !collapsed && (moved_on || mis.is_empty());
+                        refinement_is_result = !collapsed && (moved_on || mis.is_empty());
                         continue;
                     }
                 }
@@ -465,6 +465,8 @@ pub(crate) fn augment(
         }
         tries += 1;
         let Some(c0) = base_cost else { break };
+        // the start damping: the median of the model's poles, the held guests and helpers
+        // included (modes of the same structure)
         let zeta0 = {
             let mut z: Vec<f64> = cur.iter().map(|s| pole_damping(*s)).collect();
             super::noise::median(&mut z).clamp(0.005, 0.05)
@@ -538,6 +540,6 @@ pub(crate) fn augment(
         added,
         guest,
         refined,
-        relocated,
+        refinement_is_result,
     }
 }
