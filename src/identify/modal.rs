@@ -210,8 +210,9 @@ const MAX_WARNINGS: usize = 5;
 /// order raised by half each time (up to [`IdentifyOptions::order_limit`] and the lines of
 /// the band); a result replaces the best so far when it lowers the worst channel's misfit by
 /// [`RAISE_ORDER_GAIN`] at least, and the rise stops after [`RAISE_ORDER_IDLE`] steps
-/// without gain (measured on the beam: order 60 gains nothing over 40, 90 a factor 100). Lightly damped modes a line or two wide (a free–free beam at 1 Hz
-/// lines) need it; a result that stays above the noise at the limit says so in its warnings.
+/// without gain (measured on the beam: order 60 gains nothing over 40, 90 a factor 100).
+/// Lightly damped modes a line or two wide (a free–free beam at 1 Hz lines) need it; a result
+/// that stays above the noise at the limit says so in its warnings.
 pub fn identify_position(
     data: &PositionFrfs,
     opts: &IdentifyOptions,

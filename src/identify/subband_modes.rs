@@ -188,8 +188,8 @@ pub(super) fn augmented(st: &Setting<'_>, diagrammed: &[Diagrammed]) -> Vec<Foun
             (sb.hi >= st.f_top - 0.5 * st.df).then_some(HELPERS_TO * st.f_top),
             &at,
         );
-        // without additions or a better refinement (`Augmented::refinement_is_result`), the LSCF values
-        // unless refinement was asked for
+        // without additions or a better refinement (`Augmented::refinement_is_result`), the
+        // LSCF values unless refinement was asked for
         let use_refined = aug.added.iter().any(|&a| a) || aug.refinement_is_result || opts.refine;
         let poles: Vec<Complex64> = if use_refined && aug.refined {
             aug.poles.clone()
