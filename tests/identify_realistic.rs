@@ -70,6 +70,25 @@ fn write_csv(seed: u64, d: &feeddrive::identify::realistic::Draw, found: &[(f64,
     std::fs::write(dir.join(format!("feeddrive_{seed}.csv")), t).unwrap();
 }
 
+/// Draw `seed` and identify it at the default options: the draw, the result, and the
+/// identified (frequency \[Hz\], damping ratio) pairs.
+fn identified(
+    seed: u64,
+) -> (
+    feeddrive::identify::realistic::Draw,
+    feeddrive::identify::PositionModal,
+    Vec<(f64, f64)>,
+) {
+    let d = draw(seed, 0.2);
+    let r = identify_position(&d.data, &IdentifyOptions::default()).unwrap();
+    let ident = r
+        .modes
+        .iter()
+        .map(|m| (m.freq_hz, m.damping_ratio))
+        .collect();
+    (d, r, ident)
+}
+
 fn run(seeds: std::ops::Range<u64>) -> Totals {
     let mut t = Totals {
         draws: 0,
@@ -86,13 +105,7 @@ fn run(seeds: std::ops::Range<u64>) -> Totals {
         z_err_strong: Vec::new(),
     };
     for seed in seeds {
-        let d = draw(seed, 0.2);
-        let r = identify_position(&d.data, &IdentifyOptions::default()).unwrap();
-        let ident: Vec<(f64, f64)> = r
-            .modes
-            .iter()
-            .map(|m| (m.freq_hz, m.damping_ratio))
-            .collect();
+        let (d, r, ident) = identified(seed);
         write_csv(seed, &d, &ident);
         let s: Score = score(&d.modes, &ident, 4.0);
         let close: Vec<_> = d
@@ -260,13 +273,7 @@ fn every_mode_four_times_over_the_floor_is_found() {
 #[test]
 fn the_draws_the_rules_cite_are_identified_whole() {
     for seed in [1003, 1006, 1039, 2021, 2083] {
-        let d = draw(seed, 0.2);
-        let r = identify_position(&d.data, &IdentifyOptions::default()).unwrap();
-        let ident: Vec<(f64, f64)> = r
-            .modes
-            .iter()
-            .map(|m| (m.freq_hz, m.damping_ratio))
-            .collect();
+        let (d, _, ident) = identified(seed);
         let s = score(&d.modes, &ident, 4.0);
         assert!(
             s.found == s.required && s.spurious == 0,

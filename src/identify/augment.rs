@@ -231,6 +231,13 @@ pub(crate) fn line_peak_at(a: Complex64, s: Complex64, omega: &[f64]) -> (f64, u
     }
 }
 
+/// The pole `s` is a mode of the band `(lo, hi)` \[Hz\]: its frequency within it, its
+/// damping ratio in `(0, max_damping)`.
+pub(crate) fn physical_in(s: Complex64, band: (f64, f64), max_damping: f64) -> bool {
+    let (f, z) = (pole_freq_hz(s), pole_damping(s));
+    f >= band.0 && f <= band.1 && z > 0.0 && z < max_damping
+}
+
 /// The pole `s` is resolved by lines `df_hz` apart: its half-power band `2ζf` spans at least
 /// one line.
 pub(crate) fn resolves(s: Complex64, df_hz: f64) -> bool {
@@ -303,14 +310,12 @@ pub(crate) fn augment(
     helpers_to: Option<f64>,
     noise_at: &dyn Fn(usize, f64) -> f64,
 ) -> Augmented {
-    let in_band = |s: Complex64| {
-        let (f, z) = (pole_freq_hz(s), pole_damping(s));
-        f >= band.0 && f <= band.1 && z > 0.0 && z < max_damping
-    };
+    let in_band = |s: Complex64| physical_in(s, band, max_damping);
     // a pole above the data's band that stands for a mode beyond it (see `helpers_to`)
     let helper = |s: Complex64| {
-        let (f, z) = (pole_freq_hz(s), pole_damping(s));
-        helpers_to.is_some_and(|top| f > band.1 && f <= top && z > 0.0 && z < max_damping)
+        helpers_to.is_some_and(|top| {
+            pole_freq_hz(s) > band.1 && physical_in(s, (band.1, top), max_damping)
+        })
     };
     // the held poles (the caller's guests, the helpers) may lie outside the band; the others
     // in it
@@ -352,9 +357,9 @@ pub(crate) fn augment(
     let mut cur = poles.to_vec();
     cur.extend_from_slice(guests);
     let mut added = vec![false; cur.len()];
+    // the guests (the caller's, then the helpers) are held: the sub-band's lines hardly see
+    // them
     let mut guest: Vec<bool> = (0..cur.len()).map(|r| r >= poles.len()).collect();
-    // the caller's guests and the helpers are held: the sub-band's lines hardly see them
-    let mut held = guest.clone();
     let fixed = |held: &[bool], n: usize| -> Vec<bool> {
         (0..n)
             .map(|r| held.get(r).copied().unwrap_or(false))
@@ -439,9 +444,9 @@ pub(crate) fn augment(
             base_cost = cost(&cur);
             if !cur.is_empty() {
                 if let Some((p, _)) =
-                    lsfd::refine_some(frfs, &cur, &fixed(&held, cur.len()), omega_max, 40)
+                    lsfd::refine_some(frfs, &cur, &fixed(&guest, cur.len()), omega_max, 40)
                 {
-                    if physical(&p, &held) && p.len() == cur.len() {
+                    if physical(&p, &guest) && p.len() == cur.len() {
                         // a pole that left its window for another mode (beyond ±HALF_WIDTH)
                         let moved_on = cur.iter().zip(&p).any(|(a, b)| {
                             (pole_freq_hz(*b) / pole_freq_hz(*a) - 1.0).abs() > HALF_WIDTH
@@ -501,16 +506,16 @@ pub(crate) fn augment(
         // of another window still dominates the cost, the free refinement runs the new pole
         // there; measured: documented draw 2021, 33.2 Hz found on its window, sent to
         // 36.1 Hz at ζ 0.66 by the tail of an 89.5 Hz mode the sub-band lacked yet)
-        let mut held_new = fixed(&held, trial.len());
+        let mut held_new = fixed(&guest, trial.len());
         if let Some(h) = held_new.last_mut() {
             *h = true;
         }
         let mut best: Option<(Vec<Complex64>, f64)> = None;
-        for mask in [fixed(&held, trial.len()), held_new] {
+        for mask in [fixed(&guest, trial.len()), held_new] {
             let Some(p) = refine_holding_leavers(&trial, mask) else {
                 continue;
             };
-            if let Some(c1) = acceptable(&p, &held, proposed, c0) {
+            if let Some(c1) = acceptable(&p, &guest, proposed, c0) {
                 if best.as_ref().is_none_or(|b| c1 < b.1) {
                     best = Some((p, c1));
                 }
@@ -522,7 +527,6 @@ pub(crate) fn augment(
             cur = p;
             added.push(true);
             guest.push(beyond);
-            held.push(beyond);
             refined = true;
             base_cost = Some(c1);
             // the model changed: windows refused before may now take a mode

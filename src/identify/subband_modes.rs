@@ -196,10 +196,8 @@ pub(super) fn augmented(st: &Setting<'_>, diagrammed: &[Diagrammed]) -> Vec<Foun
         } else if opts.refine {
             match lsfd::refine(subn, lscf_poles, TAU * sb.hi * 2.0, 60) {
                 Some((p, _))
-                    if p.iter().all(|s| {
-                        let (f, z) = (pole_freq_hz(*s), pole_damping(*s));
-                        f >= sb.lo && f <= sb.hi && z > 0.0 && z < opts.max_damping
-                    }) =>
+                    if p.iter()
+                        .all(|s| augment::physical_in(*s, (sb.lo, sb.hi), opts.max_damping)) =>
                 {
                     p
                 }
