@@ -11,8 +11,8 @@
 //! (`cargo test --test identify_realistic -- --nocapture`); the documented 50-seed run is
 //! `FEEDDRIVE_SEEDS=50 cargo test --test identify_realistic -- --ignored documented_run
 //! --nocapture` (`docs/identify_vs_sdypy.md`; measured there: 99.8 % of 590 modes found,
-//! none spurious; on seeds 3001–3100, not looked at, 99.2 % of 1152 and 1 spurious). Seeds
-//! 1–24 here: 99.2 % of 264, none spurious.
+//! none spurious; on seeds 5001–5100, not looked at, 99.1 % of 1163, all in 90 draws, none
+//! spurious). Seeds 1–24 here: 99.2 % of 264, none spurious.
 
 use feeddrive::identify::realistic::{draw, score, Score};
 use feeddrive::identify::{estimate_noise, identify_position, IdentifyOptions};
@@ -269,10 +269,14 @@ fn every_mode_four_times_over_the_floor_is_found() {
 /// 1003 (a broad pole at the band's top, standing for a mode beyond it, bent a 935 Hz mode
 /// while the damping bound was loose), 2021 (a new pole held at its window's fit), 2083 (the
 /// flank of a mode above the band drew every proposal, until the top sub-band could hold a
-/// pole beyond it). Each: every mode ≥ 4× the floor found, none spurious.
+/// pole beyond it), 2050 (a 53.7 Hz mode 5.2× the floor in one channel, diluted in the sum
+/// of three until a window counts one channel alone), 4051 and 4060 (pairs 0.6 and 0.5 Hz
+/// apart in different channels, two modes by their patterns), 4058 (a shadow pole beside a
+/// 1408.6 Hz mode 497× the floor, one mode). Each: every mode ≥ 4× the floor found, none
+/// spurious.
 #[test]
 fn the_draws_the_rules_cite_are_identified_whole() {
-    for seed in [1003, 1006, 1039, 2021, 2083] {
+    for seed in [1003, 1006, 1039, 2021, 2050, 2083, 4051, 4058, 4060] {
         let (d, _, ident) = identified(seed);
         let s = score(&d.modes, &ident, 4.0);
         assert!(

@@ -6,10 +6,11 @@
 //! channels stays well above their noise. With every line weighted by its estimated noise
 //! (`W = 1/σ`, see `noise.rs`), the normalised residual `e_ok = |H_o − Ĥ_o|/σ_ok` of a fit at
 //! the noise has `E e² = 1`. This step scans windows of ±[`HALF_WIDTH`] around every line of
-//! a sub-band's core for an excess `z = (Σe² − m)/√m` (`m` the number of values): while one
-//! stands out, it proposes a pole at the window's largest residual, refines all poles of the
+//! a sub-band's core for an excess `z = (Σe² − m)/√m` (`m` the number of values), over all
+//! channels and in each channel alone ([`Z_CHANNEL_MIN`]): while one stands out, it proposes a pole at the window's largest residual, refines all poles of the
 //! sub-band by variable projection (maximum likelihood for this noise) and keeps the new pole
-//! if it is physical, lies in the window, is not a duplicate, lowers the cost by more than
+//! if it is physical, lies in the window, is another mode than its neighbours
+//! ([`distinct_from`]: by its distance and its channel pattern), lowers the cost by more than
 //! [`MIN_GAIN`] and its peak stands at least the options' `min_peak_over_noise` above the
 //! noise in some channel. A window that gives no such pole is not tried again until a pole is
 //! added elsewhere (the model changed); what is left is reported as misfit (the caller's
@@ -46,6 +47,10 @@ pub(crate) const HALF_WIDTH: f64 = 0.03;
 pub(crate) const Z_MIN: f64 = 5.0;
 /// … and its excess `Σe² − m` exceeds this.
 pub(crate) const EXCESS_MIN: f64 = 15.0;
+/// A window is misfit as well where one channel alone has an excess `z` above this (and an
+/// excess above [`EXCESS_MIN`]): a weak mode that stands out in one channel of several is
+/// diluted in their sum (measured: documented draws, see `tests/identify_realistic.rs`).
+pub(crate) const Z_CHANNEL_MIN: f64 = 6.0;
 /// Smallest cost decrease (`Σe²`) for which a new pole is kept.
 pub(crate) const MIN_GAIN: f64 = 25.0;
 /// An added pole's damping is at most this multiple of the median damping of the
@@ -155,15 +160,19 @@ pub(crate) fn misfits(
         let (a, b) = (fc - hw, fc + hw);
         let (mut s, mut m) = (0.0, 0usize);
         let mut worst = (0, 0.0f64);
+        let mut z_channel = f64::NEG_INFINITY;
         for (o, po) in pre.iter().enumerate() {
             let (i, j) = range(o, a, b);
             if j <= i {
                 continue;
             }
-            let so = po[j] - po[i];
+            let (so, n) = (po[j] - po[i], (j - i) as f64);
             s += so;
             m += j - i;
-            let r = (so / (j - i) as f64).sqrt();
+            if so - n > EXCESS_MIN {
+                z_channel = z_channel.max((so - n) / n.sqrt());
+            }
+            let r = (so / n).sqrt();
             if r > worst.1 {
                 worst = (o, r);
             }
@@ -171,8 +180,10 @@ pub(crate) fn misfits(
         if m == 0 {
             continue;
         }
-        let z = (s - m as f64) / (m as f64).sqrt();
-        if z > Z_MIN && s - m as f64 > EXCESS_MIN {
+        let z_sum = (s - m as f64) / (m as f64).sqrt();
+        let z = z_sum.max(z_channel);
+        let misfit_sum = z_sum > Z_MIN && s - m as f64 > EXCESS_MIN;
+        if misfit_sum || z_channel > Z_CHANNEL_MIN {
             // the line with the largest summed residual
             let (mut best, mut peak_hz) = (-1.0, fc);
             for o in 0..frfs.len() {
@@ -245,12 +256,12 @@ pub(crate) fn resolves(s: Complex64, df_hz: f64) -> bool {
 }
 
 /// The line peak ([`line_peak`]) of every pole in every channel over the noise at the pole
-/// (`noise_at(o, f_hz)`), largest over the channels.
-fn peak_over_noise(
+/// (`noise_at(o, f_hz)`): per pole, per channel.
+pub(crate) fn peaks_over_noise(
     frfs: &[BandFrf],
     poles: &[Complex64],
     noise_at: &dyn Fn(usize, f64) -> f64,
-) -> Option<Vec<f64>> {
+) -> Option<Vec<Vec<f64>>> {
     let fit = lsfd::lsfd(frfs, poles)?;
     Some(
         poles
@@ -262,10 +273,64 @@ fn peak_over_noise(
                         line_peak(fit.residues[o][r], *s, &frfs[o].omega)
                             / noise_at(o, pole_freq_hz(*s))
                     })
-                    .fold(0.0, f64::max)
+                    .collect()
             })
             .collect(),
     )
+}
+
+/// The modal assurance criterion of two poles' channel patterns (their peaks over the noise,
+/// [`peaks_over_noise`]): 1 where they are parallel (one mode's pattern), 0 where they stand
+/// in different channels (Allemang, "The modal assurance criterion – twenty years of use and
+/// abuse", Sound & Vibration 2003, eq. 1, on real vectors).
+pub(crate) fn pattern_mac(a: &[f64], b: &[f64]) -> f64 {
+    let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+    let (aa, bb): (f64, f64) = (a.iter().map(|x| x * x).sum(), b.iter().map(|x| x * x).sum());
+    if aa > 0.0 && bb > 0.0 {
+        ab * ab / (aa * bb)
+    } else {
+        0.0
+    }
+}
+
+/// Two poles' channel patterns ([`pattern_mac`]) are one if their MAC is at least this (the
+/// usual threshold of "consistent" shapes, Allemang 2003).
+pub(crate) const MAC_ONE: f64 = 0.9;
+/// A pole weaker than this fraction of a neighbour within its half-power half-width, with
+/// the neighbour's pattern, is the neighbour's shadow.
+pub(crate) const SHADOW: f64 = 0.1;
+
+/// Whether an added pole `new` (channel pattern `pk_new`, its peaks over the noise) is
+/// another mode than `s` (`pk_s`):
+/// - within half a line `df_hz`: never;
+/// - within `far` (the clustering tolerance or a line): only with another channel pattern
+///   (documented draw 4060: 47.63 Hz 505× the floor in one channel and 48.11 Hz 20× in
+///   another, a line apart, are two modes);
+/// - farther: unless it is a shadow, within the half-power half-width `ζf` of either, with
+///   one pattern, and a tenth ([`SHADOW`]) as strong (documented draw 4058: a 1419.1 Hz
+///   pole beside a 1408.6 Hz mode 497× the floor, where the noise model's relative part
+///   leaves a misfit; two screw lateral modes 1.4 % apart of the README's synthetic data,
+///   362.6 and 367.5 Hz with one pattern and of like strength, are two modes).
+pub(crate) fn distinct_from(
+    (s, pk_s): (Complex64, &[f64]),
+    (new, pk_new): (Complex64, &[f64]),
+    far: f64,
+    df_hz: f64,
+) -> bool {
+    let (f_s, f_new) = (pole_freq_hz(s), pole_freq_hz(new));
+    let gap = (f_s - f_new).abs();
+    let alike = pattern_mac(pk_s, pk_new) >= MAC_ONE;
+    if gap <= 0.5 * df_hz {
+        return false;
+    }
+    if gap <= far {
+        return !alike;
+    }
+    let half_width = (pole_damping(s) * f_s).max(pole_damping(new) * f_new);
+    let peak = |p: &[f64]| p.iter().copied().fold(0.0, f64::max);
+    let (a, b) = (peak(pk_s), peak(pk_new));
+    let shadow = gap <= half_width && alike && a.min(b) < SHADOW * a.max(b);
+    !shadow
 }
 
 /// The result of [`augment`].
@@ -384,9 +449,10 @@ pub(crate) fn augment(
         |p: &[Complex64], held: &[bool], proposed: Complex64, c0: f64| -> Option<f64> {
             let new = *p.last()?;
             let f_new = pole_freq_hz(new);
-            let distinct = p[..p.len() - 1]
-                .iter()
-                .all(|s| (pole_freq_hz(*s) - f_new).abs() > min_sep(f_new));
+            let pk = peaks_over_noise(frfs, p, noise_at)?;
+            let n = p.len() - 1;
+            let distinct =
+                (0..n).all(|r| distinct_from((p[r], &pk[r]), (new, &pk[n]), min_sep(f_new), df));
             // an added mode must be resolved by the lines (half-power band ≥ one line) and
             // not much wider than the modes of the diagram (a broad pole that soaks up a
             // misfit of the residual terms is no mode)
@@ -409,8 +475,8 @@ pub(crate) fn augment(
                 return None;
             }
             let c1 = cost(p)?;
-            let pk = peak_over_noise(frfs, p, noise_at)?;
-            (c0 - c1 > MIN_GAIN && *pk.last()? >= min_peak_over_noise).then_some(c1)
+            let top = pk.last()?.iter().copied().fold(0.0, f64::max);
+            (c0 - c1 > MIN_GAIN && top >= min_peak_over_noise).then_some(c1)
         };
     // a refinement of `trial` with `mask` held; where it runs poles other than the new one
     // (the last) out of the band, again with those held too: a stray diagram pole (on a line
@@ -545,5 +611,63 @@ pub(crate) fn augment(
         guest,
         refined,
         refinement_is_result,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pattern_mac_is_one_for_parallel_and_zero_for_disjoint_patterns() {
+        assert!((pattern_mac(&[2.0, 4.0, 0.0], &[1.0, 2.0, 0.0]) - 1.0).abs() < 1e-12);
+        assert_eq!(pattern_mac(&[1.0, 0.0, 0.0], &[0.0, 3.0, 0.0]), 0.0);
+        // cos² of the angle between the vectors
+        assert!((pattern_mac(&[1.0, 0.0], &[1.0, 1.0]) - 0.5).abs() < 1e-12);
+        assert_eq!(pattern_mac(&[0.0, 0.0], &[1.0, 1.0]), 0.0);
+    }
+
+    /// Each branch of `distinct_from` at 0.5 Hz lines, 1.5 % damping.
+    #[test]
+    fn two_poles_are_two_modes_by_their_distance_and_pattern() {
+        let (df, far) = (0.5, 0.5);
+        let at = |f: f64| pole_from(f, 0.015);
+        let (a, b) = ([500.0, 1.0, 0.0], [1.0, 20.0, 3.0]);
+        // half a line: one, whatever the patterns
+        assert!(!distinct_from((at(48.0), &a), (at(48.2), &b), far, df));
+        // within a line: two only with different patterns (documented draw 4060)
+        assert!(distinct_from((at(47.63), &a), (at(48.11), &b), far, df));
+        assert!(!distinct_from((at(47.63), &a), (at(48.11), &a), far, df));
+        // beyond it, within ζf = 21 Hz at 1409 Hz: a weak pole of the same pattern is a
+        // shadow (documented draw 4058) …
+        let weak = [3.7, 0.1, 1.0];
+        let strong = [66.9, 2.9, 1.5];
+        assert!(!distinct_from(
+            (at(1408.9), &strong),
+            (at(1419.1), &weak),
+            far,
+            df
+        ));
+        // … one of like strength is another mode (two screw lateral modes 1.4 % apart) …
+        assert!(distinct_from(
+            (at(362.6), &strong),
+            (at(367.5), &strong),
+            far,
+            df
+        ));
+        // … and so is a weak one in other channels
+        assert!(distinct_from(
+            (at(1408.9), &strong),
+            (at(1419.1), &[0.1, 5.0, 0.0]),
+            far,
+            df
+        ));
+        // beyond ζf, a shadow's pattern does not matter
+        assert!(distinct_from(
+            (at(1000.0), &strong),
+            (at(1030.0), &weak),
+            far,
+            df
+        ));
     }
 }

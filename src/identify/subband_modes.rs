@@ -47,8 +47,9 @@ impl Setting<'_> {
         (self.opts.cluster_tol * f).max(2.0 * self.df)
     }
 
-    /// A mode added in a sub-band is another than its poles if more than the clustering
-    /// tolerance or one line away: at 1.5 % damping and 0.5 Hz lines, a pair 3 % apart at
+    /// A mode added in a sub-band is another than its poles whatever its channel pattern if
+    /// more than this (the clustering tolerance or one line) and their half-power half-width
+    /// away ([`augment::distinct_from`]; nearer, only with another pattern): at 1.5 % damping and 0.5 Hz lines, a pair 3 % apart at
     /// 30 Hz is 0.9 Hz apart (measured: the 31.1/32.0 Hz pair of the documented draw 1006,
     /// 139× and 474× the floor in different channels, lost the weaker to the two-line rule).
     pub fn min_sep_added(&self, f: f64) -> f64 {
@@ -67,6 +68,9 @@ pub(super) struct Found {
     pub stable_count: usize,
     /// Residue per channel (the sub-band's LSFD; filled by the caller).
     pub residues: Vec<Complex64>,
+    /// Its line peak over the noise per channel in its sub-band's model (its channel pattern,
+    /// for [`augment::distinct_from`]).
+    pub pattern: Vec<f64>,
 }
 
 /// One sub-band with its diagram.
@@ -207,6 +211,7 @@ pub(super) fn augmented(st: &Setting<'_>, diagrammed: &[Diagrammed]) -> Vec<Foun
             lscf_poles.clone()
         };
         let own = |r: usize| !(use_refined && aug.refined && aug.guest[r]);
+        let patterns = augment::peaks_over_noise(subn, &poles, &at).unwrap_or_default();
         known[i] = poles
             .iter()
             .enumerate()
@@ -230,6 +235,7 @@ pub(super) fn augmented(st: &Setting<'_>, diagrammed: &[Diagrammed]) -> Vec<Foun
                 lscf,
                 stable_count: count,
                 residues: Vec::new(),
+                pattern: patterns.get(r).cloned().unwrap_or_default(),
             });
         }
     }
@@ -237,27 +243,30 @@ pub(super) fn augmented(st: &Setting<'_>, diagrammed: &[Diagrammed]) -> Vec<Foun
 }
 
 /// Pass 3: modes that are one merged, the one stable at more orders kept: of neighbouring
-/// sub-bands within [`Setting::min_sep`], of one sub-band within [`Setting::min_sep_added`]
-/// (later refinements may bring two poles together: a 319.49/319.90 Hz pair of one mode made a
-/// null FRF draw of the diagnosis trials `unexplained`). Ascending frequency.
+/// sub-bands within [`Setting::min_sep`], of one sub-band where [`augment::distinct_from`]
+/// (distance and channel pattern, beyond [`Setting::min_sep_added`]) says they are one (later
+/// refinements may bring two poles together: a 319.49/319.90 Hz pair of one mode made a null
+/// FRF draw of the diagnosis trials `unexplained`). Ascending frequency.
 pub(super) fn merged(st: &Setting<'_>, found: Vec<Found>) -> Vec<Found> {
-    // merge modes that are one: of neighbouring sub-bands within `min_sep`, of one sub-band
-    // within `min_sep_added` (later refinements may bring two poles together: a 319.49/319.90
-    // Hz pair of one mode made a null FRF draw of the diagnosis trials `unexplained`)
     let mut found = found;
     found.sort_by(|a, b| pole_freq_hz(a.pole).total_cmp(&pole_freq_hz(b.pole)));
     let mut merged: Vec<Found> = Vec::new();
     for m in found {
         let f = pole_freq_hz(m.pole);
+        let one = |l: &Found| {
+            if l.subband != m.subband {
+                (f - pole_freq_hz(l.pole)).abs() < st.min_sep(f)
+            } else {
+                !augment::distinct_from(
+                    (l.pole, &l.pattern),
+                    (m.pole, &m.pattern),
+                    st.min_sep_added(f),
+                    st.df,
+                )
+            }
+        };
         match merged.last_mut() {
-            Some(l)
-                if (f - pole_freq_hz(l.pole)).abs()
-                    < if l.subband == m.subband {
-                        st.min_sep_added(f)
-                    } else {
-                        st.min_sep(f)
-                    } =>
-            {
+            Some(l) if one(l) => {
                 if m.stable_count > l.stable_count {
                     *l = m;
                 }
