@@ -355,26 +355,48 @@ pub(crate) struct Augmented {
     pub refinement_is_result: bool,
 }
 
-/// Add poles to `poles` (the sub-band `(lo, hi)`'s LSCF modes) until the fit of `frfs`
-/// (weighted by `1/σ`) is at the noise in `core`, or nothing more can be added. `guests`:
-/// modes known outside the band, held in the model (not the sub-band's modes);
-/// `zeta_typical`: the median damping ratio of the position's diagram modes that the lines
-/// resolve (0: none); `helpers_to`: for the sub-band at the data's top, the highest
-/// frequency a held helper pole above the band may have (None: no helpers).
-#[allow(clippy::too_many_arguments)]
+/// What [`augment`] works within: the sub-band and the bounds of an addition.
+pub(crate) struct Bounds<'a> {
+    /// The sub-band `(lo, hi)` \[Hz\].
+    pub band: (f64, f64),
+    /// Its core \[Hz\], where misfits are looked for.
+    pub core: (f64, f64),
+    /// Largest damping ratio of a physical pole.
+    pub max_damping: f64,
+    /// The separation two modes need regardless of their patterns, at a frequency \[Hz\]
+    /// ([`distinct_from`]'s `far`).
+    pub min_sep: &'a dyn Fn(f64) -> f64,
+    /// Least peak over the noise of an added mode in some channel.
+    pub min_peak_over_noise: f64,
+    /// The median damping ratio of the position's diagram modes that the lines resolve (0:
+    /// none).
+    pub zeta_typical: f64,
+    /// For the sub-band at the data's top, the highest frequency a held helper pole above the
+    /// band may have (None: no helpers).
+    pub helpers_to: Option<f64>,
+    /// The noise σ of channel `o` at a frequency \[Hz\].
+    pub noise_at: &'a dyn Fn(usize, f64) -> f64,
+}
+
+/// Add poles to `poles` (the sub-band's LSCF modes) until the fit of `frfs` (weighted by
+/// `1/σ`) is at the noise in the core of `bounds`, or nothing more can be added. `guests`:
+/// modes known outside the band, held in the model (not the sub-band's modes).
 pub(crate) fn augment(
     frfs: &[BandFrf],
     poles: &[Complex64],
     guests: &[Complex64],
-    band: (f64, f64),
-    core: (f64, f64),
-    max_damping: f64,
-    min_sep: &dyn Fn(f64) -> f64,
-    min_peak_over_noise: f64,
-    zeta_typical: f64,
-    helpers_to: Option<f64>,
-    noise_at: &dyn Fn(usize, f64) -> f64,
+    bounds: &Bounds<'_>,
 ) -> Augmented {
+    let Bounds {
+        band,
+        core,
+        max_damping,
+        min_sep,
+        min_peak_over_noise,
+        zeta_typical,
+        helpers_to,
+        noise_at,
+    } = *bounds;
     let in_band = |s: Complex64| physical_in(s, band, max_damping);
     // a pole above the data's band that stands for a mode beyond it (see `helpers_to`)
     let helper = |s: Complex64| {

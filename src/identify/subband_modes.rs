@@ -179,19 +179,17 @@ pub(super) fn augmented(st: &Setting<'_>, diagrammed: &[Diagrammed]) -> Vec<Foun
                 .min(fr.omega.len() - 1);
             st.noise_models[o].sigma(fr.h[k].norm())
         };
-        let aug = augment::augment(
-            subn,
-            lscf_poles,
-            &guests,
-            (sb.lo, sb.hi),
-            sb.core,
-            opts.max_damping,
-            &|f| st.min_sep_added(f),
-            opts.min_peak_over_noise,
+        let bounds = augment::Bounds {
+            band: (sb.lo, sb.hi),
+            core: sb.core,
+            max_damping: opts.max_damping,
+            min_sep: &|f| st.min_sep_added(f),
+            min_peak_over_noise: opts.min_peak_over_noise,
             zeta_typical,
-            (sb.hi >= st.f_top - 0.5 * st.df).then_some(HELPERS_TO * st.f_top),
-            &at,
-        );
+            helpers_to: (sb.hi >= st.f_top - 0.5 * st.df).then_some(HELPERS_TO * st.f_top),
+            noise_at: &at,
+        };
+        let aug = augment::augment(subn, lscf_poles, &guests, &bounds);
         // without additions or a better refinement (`Augmented::refinement_is_result`), the
         // LSCF values unless refinement was asked for
         let use_refined = aug.added.iter().any(|&a| a) || aug.refinement_is_result || opts.refine;
