@@ -7,8 +7,9 @@
 //! (`W = 1/σ`, see `noise.rs`), the normalised residual `e_ok = |H_o − Ĥ_o|/σ_ok` of a fit at
 //! the noise has `E e² = 1`. This step scans windows of ±[`HALF_WIDTH`] around every line of
 //! a sub-band's core for an excess `z = (Σe² − m)/√m` (`m` the number of values), over all
-//! channels and in each channel alone ([`Z_CHANNEL_MIN`]): while one stands out, it proposes a pole at the window's largest residual, refines all poles of the
-//! sub-band by variable projection (maximum likelihood for this noise) and keeps the new pole
+//! channels and in each channel alone ([`Z_CHANNEL_MIN`]): while one stands out, it proposes
+//! a pole at the window's largest residual, refines all poles of the sub-band by variable
+//! projection (maximum likelihood for this noise) and keeps the new pole
 //! if it is physical, lies in the window, is another mode than its neighbours
 //! ([`distinct_from`]: by its distance and its channel pattern), lowers the cost by more than
 //! [`MIN_GAIN`] and its peak stands at least the options' `min_peak_over_noise` above the
@@ -68,7 +69,7 @@ const MAX_TRIES: usize = 5;
 pub(crate) struct Misfit {
     pub from_hz: f64,
     pub to_hz: f64,
-    /// Excess `z` over all channels.
+    /// Excess `z`: over all channels, or of one channel alone where that is larger.
     pub z: f64,
     /// Frequency of the largest residual in the window \[Hz\].
     pub peak_hz: f64,
@@ -639,6 +640,37 @@ pub(crate) fn augment(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A window where one channel of three stands out (an excess of 30 over its 17–18 values,
+    /// `z` ≈ 7) is a misfit, though the sum over all channels is not (`z` ≤ 4.2 < [`Z_MIN`]).
+    #[test]
+    fn one_channel_alone_makes_a_window_misfit() {
+        let omega: Vec<f64> = (0..201).map(|k| TAU * (100.0 + 0.5 * k as f64)).collect();
+        let frf = BandFrf {
+            omega: omega.clone(),
+            h: vec![Complex64::new(0.0, 0.0); omega.len()],
+            w: vec![1.0; omega.len()],
+            order: 0,
+        };
+        let frfs = vec![frf.clone(), frf.clone(), frf];
+        let mut e2 = vec![vec![1.0; omega.len()]; 3];
+        for v in &mut e2[1][96..105] {
+            *v = 1.0 + 30.0 / 9.0; // lines 148–152 Hz
+        }
+        let mis = misfits(&frfs, &e2, (110.0, 190.0), &[]);
+        assert_eq!(mis.len(), 1, "{mis:?}");
+        assert!((148.0..=152.0).contains(&mis[0].peak_hz));
+        assert_eq!(mis[0].worst.0, 1);
+        // the same excess spread over the three channels is no misfit (z ≤ 4.2 in the sum,
+        // an excess of 10 in each)
+        let mut spread = vec![vec![1.0; omega.len()]; 3];
+        for e in &mut spread {
+            for v in &mut e[96..105] {
+                *v = 1.0 + 30.0 / 27.0;
+            }
+        }
+        assert!(misfits(&frfs, &spread, (110.0, 190.0), &[]).is_empty());
+    }
 
     #[test]
     fn the_pattern_mac_is_one_for_parallel_and_zero_for_disjoint_patterns() {
