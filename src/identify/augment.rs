@@ -263,21 +263,28 @@ pub(crate) fn peaks_over_noise(
     poles: &[Complex64],
     noise_at: &dyn Fn(usize, f64) -> f64,
 ) -> Option<Vec<Vec<f64>>> {
-    let fit = lsfd::lsfd(frfs, poles)?;
-    Some(
-        poles
-            .iter()
-            .enumerate()
-            .map(|(r, s)| {
-                (0..frfs.len())
-                    .map(|o| {
-                        line_peak(fit.residues[o][r], *s, &frfs[o].omega)
-                            / noise_at(o, pole_freq_hz(*s))
-                    })
-                    .collect()
-            })
-            .collect(),
-    )
+    lsfd::lsfd(frfs, poles).map(|fit| patterns_of(&fit, frfs, poles, noise_at))
+}
+
+/// [`peaks_over_noise`] of an LSFD fit of `poles` to `frfs` already made.
+fn patterns_of(
+    fit: &lsfd::LsfdFit,
+    frfs: &[BandFrf],
+    poles: &[Complex64],
+    noise_at: &dyn Fn(usize, f64) -> f64,
+) -> Vec<Vec<f64>> {
+    poles
+        .iter()
+        .enumerate()
+        .map(|(r, s)| {
+            (0..frfs.len())
+                .map(|o| {
+                    line_peak(fit.residues[o][r], *s, &frfs[o].omega)
+                        / noise_at(o, pole_freq_hz(*s))
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// The modal assurance criterion of two poles' channel patterns (their peaks over the noise,
@@ -472,10 +479,6 @@ pub(crate) fn augment(
         |p: &[Complex64], held: &[bool], proposed: Complex64, c0: f64| -> Option<f64> {
             let new = *p.last()?;
             let f_new = pole_freq_hz(new);
-            let pk = peaks_over_noise(frfs, p, noise_at)?;
-            let n = p.len() - 1;
-            let distinct =
-                (0..n).all(|r| distinct_from((p[r], &pk[r]), (new, &pk[n]), min_sep(f_new), df));
             // an added mode must be resolved by the lines (half-power band ≥ one line) and
             // not much wider than the modes of the diagram (a broad pole that soaks up a
             // misfit of the residual terms is no mode)
@@ -494,11 +497,19 @@ pub(crate) fn augment(
             // mode came inside
             let n = p.len() - 1;
             let placed = physical(&p[..n], held) && (in_band(new) || helper(new));
-            if !(placed && distinct && resolved && narrow && moved) {
+            if !(placed && resolved && narrow && moved) {
                 return None;
             }
-            let c1 = cost(p)?;
-            let top = pk.last()?.iter().copied().fold(0.0, f64::max);
+            // one fit gives the cost and the channel patterns
+            let fit = lsfd::lsfd(frfs, p)?;
+            let pk = patterns_of(&fit, frfs, p, noise_at);
+            let distinct =
+                (0..n).all(|r| distinct_from((p[r], &pk[r]), (new, &pk[n]), min_sep(f_new), df));
+            if !distinct {
+                return None;
+            }
+            let c1 = fit.cost;
+            let top = pk[n].iter().copied().fold(0.0, f64::max);
             (c0 - c1 > MIN_GAIN && top >= min_peak_over_noise).then_some(c1)
         };
     // a refinement of `trial` with `mask` held; where it runs poles other than the new one

@@ -49,8 +49,8 @@ impl Setting<'_> {
 
     /// A mode added in a sub-band is another than its poles whatever its channel pattern if
     /// more than this (the clustering tolerance or one line) and their half-power half-width
-    /// away ([`augment::distinct_from`]; nearer, only with another pattern): at 1.5 % damping and 0.5 Hz lines, a pair 3 % apart at
-    /// 30 Hz is 0.9 Hz apart (measured: the 31.1/32.0 Hz pair of the documented draw 1006,
+    /// away ([`augment::distinct_from`]; nearer, only with another pattern): at 1.5 % damping
+    /// and 0.5 Hz lines, a pair 3 % apart at 30 Hz is 0.9 Hz apart (measured: the 31.1/32.0 Hz pair of the documented draw 1006,
     /// 139× and 474× the floor in different channels, lost the weaker to the two-line rule).
     pub fn min_sep_added(&self, f: f64) -> f64 {
         (self.opts.cluster_tol * f).max(self.df)
