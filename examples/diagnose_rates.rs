@@ -110,12 +110,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = out.as_path();
     std::fs::create_dir_all(dir)?;
     let mut csv = String::from(
-        "case,size,seed,decoys,verdict,effect,ambiguous_with,fitted,fitted_sigma,right,strength_ok,covered\n",
+        "case,size,seed,decoys,verdict,effect,ambiguous_with,fitted,fitted_sigma,right,strength_ok,covered,data_limited\n",
     );
     for o in &outcomes {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{:?},{},{},{},{},{},{},{}",
+            "{},{},{},{},{:?},{},{},{},{},{},{},{},{}",
             o.case,
             o.size.label(),
             o.seed,
@@ -131,7 +131,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             o.fitted_sigma.map_or(String::new(), |f| format!("{f:.6}")),
             o.right,
             o.strength_ok,
-            o.covered
+            o.covered,
+            o.data_limited
         );
     }
     feeddrive::report::write_atomic(&dir.join("rates.md"), table.as_bytes())?;

@@ -128,8 +128,9 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 /// The lines under the verdict: each added effect's fitted values (as fitted at its greedy
-/// step; report.md has the backfit), and the rivals of an ambiguous verdict with the
-/// measurement that would separate them.
+/// step; report.md has the backfit), what a `none` verdict's data would have shown, and the
+/// rivals of an ambiguous verdict with whether these data could tell them apart and the
+/// measurement that would.
 fn headline_details(d: &diagnose::Diagnosis) -> String {
     let sig = |v: f64| {
         if v == 0.0 || !v.is_finite() {
@@ -162,8 +163,33 @@ fn headline_details(d: &diagnose::Diagnosis) -> String {
             "  best partial candidate (implausible, not named): {p}\n"
         ));
     }
+    let effects: Vec<String> = d
+        .detection_limits
+        .iter()
+        .filter(|l| !l.candidate.starts_with("parameter:"))
+        .map(diagnose::detectability::DetectionLimit::describe)
+        .collect();
+    if !effects.is_empty() {
+        out.push_str("  these data would have shown (report.md: every candidate):\n");
+        for e in effects {
+            out.push_str(&format!("    {e}\n"));
+        }
+    }
     if !d.ambiguous_with.is_empty() {
         out.push_str(&format!("  as good: {}\n", d.ambiguous_with.join(", ")));
+        if let Some(sep) = &d.separability {
+            out.push_str(&format!(
+                "  {} (λ = {:.1}, {:.1}; margin {})\n",
+                if sep.data_limited {
+                    "these data cannot tell them apart, whatever their noise"
+                } else {
+                    "these data can tell them apart; this test's noise did not"
+                },
+                sep.second_on_first,
+                sep.first_on_second,
+                d.options.ambiguity_bic
+            ));
+        }
         if let Some(m) = &d.separating_measurement {
             out.push_str(&format!("  to separate them: {m}\n"));
         }

@@ -251,6 +251,41 @@ pub fn candidates(baseline: &DriveModel) -> Vec<Candidate> {
     out
 }
 
+/// Where a candidate's parameter leaves the baseline as it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Neutral {
+    /// At this value: 1 for a recalibration factor, 0 for the thrust-torque coefficient, the
+    /// reference preload (where the Hertzian double nut has the linear interface's axial and
+    /// torsional stiffness).
+    At(f64),
+    /// Below the range: the baseline is the limit 0 (a payload of 0 kg, a lateral strength
+    /// of 0).
+    BelowRange,
+    /// Above the range: the baseline is the limit ∞ (a compliance the baseline lacks: a rigid
+    /// coupling, bearing, guideway or screw is a stiffness factor → ∞).
+    AboveRange,
+}
+
+/// Where candidate `c` leaves `baseline` as it is ([`Neutral`]).
+#[must_use]
+pub fn neutral(baseline: &DriveModel, c: &Candidate) -> Neutral {
+    match c.knob {
+        Knob::Recalibrate(_) => Neutral::At(1.0),
+        Knob::AddEffect(e) => match e {
+            Effect::ThrustTorque => Neutral::At(0.0),
+            Effect::NutPreload => Neutral::At(reference_preload(baseline)),
+            Effect::CouplingCompliance
+            | Effect::BearingCompliance
+            | Effect::GuidewayCompliance
+            | Effect::ScrewFlexibility => Neutral::AboveRange,
+            Effect::PayloadMass
+            | Effect::NutLateralStiffness
+            | Effect::CoulombFriction
+            | Effect::Backlash => Neutral::BelowRange,
+        },
+    }
+}
+
 fn reference_preload(m: &DriveModel) -> f64 {
     m.preload
         .as_ref()

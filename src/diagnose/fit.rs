@@ -24,7 +24,8 @@ pub struct FitResult {
     pub at_bound: bool,
 }
 
-fn from_unit(p: &Param, u: f64) -> f64 {
+/// The value of `p` at `u` in its search coordinate (0: `lo`, 1: `hi`; log or linear).
+pub(super) fn from_unit(p: &Param, u: f64) -> f64 {
     let u = u.clamp(0.0, 1.0);
     match p.scale {
         Scale::Log => (p.lo.ln() + u * (p.hi.ln() - p.lo.ln())).exp(),
@@ -50,7 +51,8 @@ const CURVATURE_STEP: f64 = 0.01;
 /// four orders of magnitude larger, so further iterations would change no verdict.
 const CHI2_TOLERANCE: f64 = 1e-3;
 
-fn to_unit(p: &Param, v: f64) -> f64 {
+/// The search coordinate of value `v` of `p` (inverse of [`from_unit`]).
+pub(super) fn to_unit(p: &Param, v: f64) -> f64 {
     match p.scale {
         Scale::Log => (v.ln() - p.lo.ln()) / (p.hi.ln() - p.lo.ln()),
         Scale::Linear => (v - p.lo) / (p.hi - p.lo),

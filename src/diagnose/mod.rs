@@ -25,6 +25,7 @@
 pub mod amplitudes;
 mod backfit;
 pub mod candidates;
+pub mod detectability;
 mod explain;
 pub mod features;
 pub mod fit;
@@ -37,6 +38,7 @@ pub mod nuisance;
 pub mod pairing;
 mod problem;
 pub mod report;
+pub mod separability;
 mod stats;
 pub mod synth;
 pub mod time_domain;
@@ -326,6 +328,12 @@ pub struct Diagnosis {
     pub partial: Option<String>,
     /// Which extra measurement would separate ambiguous candidates.
     pub separating_measurement: Option<String>,
+    /// With an `ambiguous` verdict: whether these data could tell its two best candidates
+    /// apart at all ([`separability`]).
+    pub separability: Option<separability::Separability>,
+    /// With a `none` verdict: for each candidate, the strengths these data would have shown
+    /// ([`detectability`]); empty otherwise.
+    pub detection_limits: Vec<detectability::DetectionLimit>,
     /// What the gap measures.
     pub gap_metric: String,
     /// Gap of the baseline.
@@ -555,6 +563,26 @@ pub fn diagnose(
         .as_ref()
         .filter(|_| added.is_empty())
         .and_then(|(a, b)| separating(&prob, &current, a, b, opts).ok());
+    let mut separability = ambiguous_best
+        .as_ref()
+        .filter(|_| added.is_empty() && verdict == Verdict::Ambiguous)
+        .and_then(|(a, b)| {
+            separability::separability(&prob, &current, a, b, opts.grid, opts.ambiguity_bic)
+        });
+    if let Some(s) = &separability {
+        evidence.push(s.sentence(opts.ambiguity_bic));
+    }
+    let detection_limits = if verdict == Verdict::None {
+        detectability::detection_limits(
+            &prob,
+            baseline,
+            &e0.residuals,
+            &candidates::candidates(baseline),
+            opts.min_bic_gain + ln_n,
+        )
+    } else {
+        vec![]
+    };
     let findings = findings(&prob, &e0, &e1);
     let mut located = locate(&findings);
     let mut updated = if verdict == Verdict::Named {
@@ -643,6 +671,7 @@ pub fn diagnose(
             (many, _) if many.len() > 1 => {
                 ambiguous_with = many.iter().map(|c| c.effect.clone()).collect();
                 effect.clone_from(&ambiguous_with[0]);
+                separability = None;
                 separating_measurement = Some("data at a third, intermediate level, and the damping at each level: friction adds damping as it starts to slide, a nut that unloads does not, and backlash raises the frequencies with the level".into());
                 verdict = Verdict::Ambiguous;
             }
@@ -661,6 +690,12 @@ pub fn diagnose(
             None
         },
         separating_measurement,
+        separability: separability.filter(|_| verdict == Verdict::Ambiguous),
+        detection_limits: if verdict == Verdict::None {
+            detection_limits
+        } else {
+            vec![]
+        },
         gap_metric: "rms relative frequency error over the measured modes (model/measured − 1; a mode without a partner counts as 25 %)".into(),
         gap_before,
         gap_after,

@@ -225,8 +225,32 @@ pub fn markdown(d: &Diagnosis) -> String {
                 .join(", ")
         );
     }
+    if let Some(sep) = &d.separability {
+        let _ = writeln!(
+            s,
+            "{}: λ = {:.1} and {:.1} (the χ² each, refitted, leaves against the other's noise-free features; the margin is {}).\n",
+            if sep.data_limited {
+                "These data cannot tell them apart"
+            } else {
+                "These data can tell them apart, this test's noise did not"
+            },
+            sep.second_on_first,
+            sep.first_on_second,
+            d.options.ambiguity_bic
+        );
+    }
     if let Some(m) = &d.separating_measurement {
         let _ = writeln!(s, "To separate them: {m}.\n");
+    }
+    if !d.detection_limits.is_empty() {
+        let _ = writeln!(
+            s,
+            "What these data would have shown (each candidate alone, named in about half of such tests at the limit, more often beyond it; between the limits a `none` says what the data hold, not that the drive lacks it):\n"
+        );
+        for l in &d.detection_limits {
+            let _ = writeln!(s, "- {}", l.describe());
+        }
+        let _ = writeln!(s);
     }
     if let Some(p) = &d.partial {
         let _ = writeln!(

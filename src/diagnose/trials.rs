@@ -144,6 +144,11 @@ pub struct Outcome {
     /// The true strength within 2 stated σ of the true candidate's first fit, whatever the
     /// verdict (is the stated uncertainty honest?).
     pub covered: bool,
+    /// The verdict is the data's limit, not the diagnosis' miss: `ambiguous` between the truth
+    /// and a rival these data cannot tell apart whatever their noise
+    /// ([`super::separability`]), or `none` with the truth's strength inside its detection
+    /// limits ([`super::detectability`]).
+    pub data_limited: bool,
 }
 
 /// The effects whose compliance a decoy may remove (they are on in the default drive).
@@ -408,15 +413,39 @@ fn judge(case: &Case, seed: u64, decoys: Vec<Effect>, d: &Diagnosis) -> Outcome 
         right,
         strength_ok,
         covered,
+        data_limited: data_limited(case, d),
+    }
+}
+
+/// The verdict is what these data hold, not the diagnosis' miss: `ambiguous` between the
+/// truth and a rival they cannot tell apart whatever their noise ([`super::separability`]), or
+/// `none` where the truth's strength lies inside its detection limits
+/// ([`super::detectability`]).
+fn data_limited(case: &Case, d: &Diagnosis) -> bool {
+    let Some(id) = case.expect.as_ref() else {
+        return false;
+    };
+    match d.verdict {
+        Verdict::Ambiguous => d
+            .separability
+            .as_ref()
+            .is_some_and(|sep| sep.data_limited && [&sep.first, &sep.second].contains(&id)),
+        Verdict::None => case.strength.is_some_and(|v| {
+            d.detection_limits
+                .iter()
+                .any(|l| &l.candidate == id && l.hides(v))
+        }),
+        Verdict::Named | Verdict::Unexplained => false,
     }
 }
 
 /// The rates per case as a Markdown table: draws, right, strength within ±10 % and the truth
-/// within 2 stated σ of the fitted strength (where checked), and what the wrong answers were.
+/// within 2 stated σ of the fitted strength (where checked), what the wrong answers were, and
+/// how many of them are the data's limit ([`Outcome::data_limited`]).
 #[must_use]
 pub fn rate_table(cases: &[Case], outcomes: &[Outcome]) -> String {
     let mut s = String::from(
-        "| hidden | size | draws | right | strength ±10 % | truth within 2σ | wrong answers |\n|---|---|---|---|---|---|---|\n",
+        "| hidden | size | draws | right | strength ±10 % | truth within 2σ | wrong answers | of them, data cannot tell |\n|---|---|---|---|---|---|---|---|\n",
     );
     for c in cases {
         let o: Vec<&Outcome> = outcomes
@@ -449,13 +478,19 @@ pub fn rate_table(cases: &[Case], outcomes: &[Outcome]) -> String {
             *wrong.entry(what).or_default() += 1;
         }
         let wrong: Vec<String> = wrong.iter().map(|(k, v)| format!("{k} ×{v}")).collect();
+        let limited = o.iter().filter(|o| !o.right && o.data_limited).count();
         let _ = writeln!(
             s,
-            "| {} | {} | {n} | {:.0} % | {strength} | {covered} | {} |",
+            "| {} | {} | {n} | {:.0} % | {strength} | {covered} | {} | {} |",
             c.name,
             c.size.label(),
             100.0 * right as f64 / n as f64,
-            wrong.join(", ")
+            wrong.join(", "),
+            if right == n {
+                String::new()
+            } else {
+                format!("{limited} of {}", n - right)
+            }
         );
     }
     s
