@@ -17,7 +17,7 @@
 //! it. Each limit is searched from the neutral value outwards in steps that double, then
 //! bisected.
 
-use super::candidates::{apply, neutral, Candidate, Neutral};
+use super::candidates::{apply, neutral, Candidate, Knob, Neutral};
 use super::fit::{from_unit, to_unit};
 use super::problem::Problem;
 use crate::model::DriveModel;
@@ -44,9 +44,13 @@ pub struct DetectionLimit {
 }
 
 impl DetectionLimit {
-    /// Strength `v` lies between the limits: these data would not show it.
+    /// Strength `v` lies between the limits: these data would not show it. (Equal limits:
+    /// the candidate shows at its neutral value already, so at every value.)
     #[must_use]
     pub fn hides(&self, v: f64) -> bool {
+        if self.below.is_some() && self.below == self.above {
+            return false;
+        }
         self.below.is_none_or(|b| v > b) && self.above.is_none_or(|a| v < a)
     }
 
@@ -55,6 +59,9 @@ impl DetectionLimit {
     pub fn describe(&self) -> String {
         let f = super::problem::fmt_sig;
         let range = match (self.below, self.above) {
+            (Some(b), Some(a)) if b == a => {
+                format!("at any value (switched on at {} it already shows)", f(b))
+            }
             (Some(b), Some(a)) => format!("below {} or above {}", f(b), f(a)),
             (Some(b), None) => format!("below {}", f(b)),
             (None, Some(a)) => format!("above {}", f(a)),
@@ -94,10 +101,21 @@ pub(super) fn detection_limits(
             let (below, above) = match n {
                 Neutral::At(v) => {
                     let u0 = to_unit(p, v).clamp(0.0, 1.0);
-                    (
-                        search(&lambda, u0, 0.0, -1.0, threshold),
-                        search(&lambda, u0, 0.0, 1.0, threshold),
-                    )
+                    // a recalibration by 1 is the baseline itself; an effect switched on at
+                    // its neutral value may not be (a preloaded double nut at the reference
+                    // preload is mirrored, the single-flank interface is not)
+                    let l0 = match c.knob {
+                        Knob::Recalibrate(_) => 0.0,
+                        Knob::AddEffect(_) => lambda(u0)?,
+                    };
+                    if l0 >= threshold {
+                        (Some(u0), Some(u0))
+                    } else {
+                        (
+                            search(&lambda, u0, l0, -1.0, threshold),
+                            search(&lambda, u0, l0, 1.0, threshold),
+                        )
+                    }
                 }
                 Neutral::BelowRange => (None, search_from_end(&lambda, 0.0, 1.0, threshold)),
                 Neutral::AboveRange => (search_from_end(&lambda, 1.0, -1.0, threshold), None),
@@ -225,7 +243,7 @@ mod tests {
         };
         let up = search(&lambda, 0.3, 0.0, 1.0, 14.0).unwrap();
         assert!((up - (0.3 + (14.0f64 / 4e4).sqrt())).abs() < 0.002, "{up}");
-        assert!(count.get() <= 5, "{} evaluations", count.get());
+        assert!(count.get() <= 8, "{} evaluations", count.get());
     }
 
     #[test]
@@ -246,5 +264,13 @@ mod tests {
             above: None,
         };
         assert!(l.hides(0.95) && l.hides(3.0) && !l.hides(0.85));
+        // shows at its neutral value already: hides nothing
+        let on = DetectionLimit {
+            below: Some(1000.0),
+            above: Some(1000.0),
+            ..l
+        };
+        assert!(!on.hides(1000.0) && !on.hides(600.0));
+        assert!(on.describe().contains("at any value"), "{}", on.describe());
     }
 }
