@@ -272,19 +272,15 @@ fn every_mode_four_times_over_the_floor_is_found() {
 /// pole beyond it), 2050 (a 53.7 Hz mode 5.2× the floor in one channel, diluted in the sum
 /// of three until a window counts one channel alone), 4051 and 4060 (pairs 0.6 and 0.5 Hz
 /// apart in different channels, two modes by their patterns), 4058 (a shadow pole beside a
-/// 1408.6 Hz mode 497× the floor, one mode), 5082 (a 30.9 Hz mode 5.8× the floor whose
-/// fitted damping the lines do not resolve, taken at the typical damping) and 3060 (not a
-/// split of a 105.7 Hz mode by such a pole). Each: every mode ≥ 4× the floor found, none
-/// spurious (3060: none spurious; it misses weak modes 4–6× the floor).
+/// 1408.6 Hz mode 497× the floor, one mode). Each: every mode ≥ 4× the floor found, none
+/// spurious.
 #[test]
 fn the_draws_the_rules_cite_are_identified_whole() {
-    for seed in [
-        1003, 1006, 1039, 2021, 2050, 2083, 4051, 4058, 4060, 5082, 3060,
-    ] {
+    for seed in [1003, 1006, 1039, 2021, 2050, 2083, 4051, 4058, 4060] {
         let (d, _, ident) = identified(seed);
         let s = score(&d.modes, &ident, 4.0);
         assert!(
-            (s.found == s.required || seed == 3060) && s.spurious == 0,
+            s.found == s.required && s.spurious == 0,
             "seed {seed}: {} of {} found, {} spurious, missed {:?}",
             s.found,
             s.required,

@@ -431,23 +431,18 @@ pub(crate) fn augment(
     // 1013 of the diagnosis trials, a 143.0/144.7 Hz pair at 1.5 % refused in 106-212 Hz, and
     // a spurious 159.8 Hz pole at 0.23 % taken); the beam's modes, all narrower than a line,
     // keep their own
-    let typical_resolved = {
+    let zeta_added_max = if poles.is_empty() {
+        ADDED_DAMPING_ALONE
+    } else {
         let mut resolved: Vec<f64> = poles
             .iter()
             .filter(|s| resolves(**s, df))
             .map(|s| pole_damping(*s))
             .collect();
-        if !resolved.is_empty() {
+        let typical = if !resolved.is_empty() {
             super::noise::median(&mut resolved)
-        } else {
+        } else if zeta_typical > 0.0 {
             zeta_typical
-        }
-    };
-    let zeta_added_max = if poles.is_empty() {
-        ADDED_DAMPING_ALONE
-    } else {
-        let typical = if typical_resolved > 0.0 {
-            typical_resolved
         } else {
             let mut z: Vec<f64> = poles.iter().map(|s| pole_damping(*s)).collect();
             super::noise::median(&mut z)
@@ -616,41 +611,14 @@ pub(crate) fn augment(
             *h = true;
         }
         let mut best: Option<(Vec<Complex64>, f64)> = None;
-        let keep = |p: Vec<Complex64>, best: &mut Option<(Vec<Complex64>, f64)>| {
-            if let Some(c1) = acceptable(&p, &guest, proposed, c0) {
-                if best.as_ref().is_none_or(|b| c1 < b.1) {
-                    *best = Some((p, c1));
-                }
-            }
-        };
-        for mask in [fixed(&guest, trial.len()), held_new.clone()] {
+        for mask in [fixed(&guest, trial.len()), held_new] {
             let Some(p) = refine_holding_leavers(&trial, mask) else {
                 continue;
             };
-            // a weak mode on few lines whose fitted damping the lines do not resolve (its
-            // half-power band under one line): the damping is what the fit cannot hold, the
-            // frequency it can. Again at the resolved modes' typical damping, held, the others
-            // settling around it (measured: documented draw 5082, a 30.9 Hz mode 5.8× the
-            // floor at ζ 1.5 % fitted at 30.73 Hz, ζ 0.63 %, and refused)
-            // Only apart from every other pole (their half-power bands do not overlap): beside
-            // a strong mode such a pole splits it (documented draw 3060: 104.80 Hz beside
-            // 105.58 Hz, a true 105.67 Hz mode)
-            let unresolved = p.last().is_some_and(|s| !resolves(*s, df));
-            let f = pole_freq_hz(*p.last().unwrap_or(&proposed));
-            let apart = p[..p.len() - 1].iter().all(|s| {
-                (pole_freq_hz(*s) - f).abs()
-                    > pole_damping(*s) * pole_freq_hz(*s) + typical_resolved * f
-            });
-            let again = (unresolved && apart && typical_resolved > 0.0).then(|| {
-                let mut q = p.clone();
-                if let Some(l) = q.last_mut() {
-                    *l = pole_from(f, typical_resolved);
+            if let Some(c1) = acceptable(&p, &guest, proposed, c0) {
+                if best.as_ref().is_none_or(|b| c1 < b.1) {
+                    best = Some((p, c1));
                 }
-                q
-            });
-            keep(p, &mut best);
-            if let Some(q) = again.and_then(|q| refine_holding_leavers(&q, held_new.clone())) {
-                keep(q, &mut best);
             }
         }
         if let Some((p, c1)) = best {
