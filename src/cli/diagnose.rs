@@ -179,7 +179,9 @@ fn headline_details(d: &diagnose::Diagnosis) -> String {
         out.push_str(&format!("  as good: {}\n", d.ambiguous_with.join(", ")));
         if let Some(sep) = &d.separability {
             out.push_str(&format!(
-                "  {} (λ = {:.1}, {:.1}; margin {})\n",
+                "  {} and {}: {} (λ = {:.1}, {:.1}; margin {})\n",
+                sep.first,
+                sep.second,
                 if sep.data_limited {
                     "these data cannot tell them apart, whatever their noise"
                 } else {

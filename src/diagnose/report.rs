@@ -228,11 +228,13 @@ pub fn markdown(d: &Diagnosis) -> String {
     if let Some(sep) = &d.separability {
         let _ = writeln!(
             s,
-            "{}: λ = {:.1} and {:.1} (the χ² each, refitted, leaves against the other's noise-free features; the margin is {}).\n",
+            "`{}` and `{}`: {}: λ = {:.1} and {:.1} (the χ² each, refitted, leaves against the other's noise-free features; the margin is {}).\n",
+            sep.first,
+            sep.second,
             if sep.data_limited {
-                "These data cannot tell them apart"
+                "these data cannot tell them apart"
             } else {
-                "These data can tell them apart, this test's noise did not"
+                "these data can tell them apart, this test's noise did not"
             },
             sep.second_on_first,
             sep.first_on_second,
