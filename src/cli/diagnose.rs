@@ -182,11 +182,7 @@ fn headline_details(d: &diagnose::Diagnosis) -> String {
                 "  {} and {}: {} (λ = {:.1}, {:.1}; margin {})\n",
                 sep.first,
                 sep.second,
-                if sep.data_limited {
-                    "these data cannot tell them apart, whatever their noise"
-                } else {
-                    "these data can tell them apart; this test's noise did not"
-                },
+                sep.finding(),
                 sep.second_on_first,
                 sep.first_on_second,
                 d.options.ambiguity_bic

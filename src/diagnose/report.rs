@@ -231,11 +231,7 @@ pub fn markdown(d: &Diagnosis) -> String {
             "`{}` and `{}`: {}: λ = {:.1} and {:.1} (the χ² each, refitted, leaves against the other's noise-free features; the margin is {}).\n",
             sep.first,
             sep.second,
-            if sep.data_limited {
-                "these data cannot tell them apart"
-            } else {
-                "these data can tell them apart, this test's noise did not"
-            },
+            sep.finding(),
             sep.second_on_first,
             sep.first_on_second,
             d.options.ambiguity_bic

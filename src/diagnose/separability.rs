@@ -84,6 +84,16 @@ fn mimic(
 }
 
 impl Separability {
+    /// What λ says, in a few words (the console's and the report's line).
+    #[must_use]
+    pub fn finding(&self) -> &'static str {
+        if self.data_limited {
+            "these data cannot tell them apart, whatever their noise"
+        } else {
+            "these data can tell them apart; this test's noise did not"
+        }
+    }
+
     /// The evidence sentence.
     #[must_use]
     pub fn sentence(&self, margin: f64) -> String {
