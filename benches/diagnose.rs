@@ -8,6 +8,9 @@
 //! * `diagnose from FRFs`: the whole command without file I/O (identification of every
 //!   position, pairing, the correlated covariance, every candidate fitted, held-out refits,
 //!   the second step, the FRF-level comparison).
+//! * `diagnose null data from FRFs`: the same on data with nothing hidden (seed 4), where the
+//!   verdict is `none` and the diagnosis also searches every candidate's detection limits
+//!   (a few hundred evaluations more).
 //! * `diagnose from the modal table`: the same data's identified modes given as a table
 //!   (identification done once, outside the timing).
 //! * baseline: one model evaluation (`features::modes_of`: the modes of the baseline at the
@@ -24,10 +27,14 @@ use feeddrive::urdf::{self, UrdfOptions};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-/// The FRF rows of the data set (synthesised once).
-fn rows(base: &DriveModel) -> Vec<feeddrive::report::FrfRow> {
+/// The FRF rows of a data set with `hidden` (synthesised once).
+fn frf_rows(
+    base: &DriveModel,
+    hidden: &[(&str, f64)],
+    seed: u64,
+) -> Vec<feeddrive::report::FrfRow> {
     let spec = synth::SynthSpec {
-        hidden: vec![("payload-mass".into(), 5.0)],
+        hidden: hidden.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
         positions: vec![0.05, 0.125, 0.2, 0.275, 0.35],
         channels: [
             ("motor.torque", "motor.angle"),
@@ -41,7 +48,7 @@ fn rows(base: &DriveModel) -> Vec<feeddrive::report::FrfRow> {
         perturb: 0.02,
         floor: 0.002,
         modal_damping: Some(0.015),
-        seed: 3,
+        seed,
         ..Default::default()
     };
     let (_, rows) = synth::synthesize_frf(base, &spec, 0.5, 0.015).expect("synth");
@@ -71,7 +78,8 @@ fn main() {
     let base = urdf::load(samples::default_drive_path(), &UrdfOptions::default())
         .expect("default drive")
         .model;
-    let rows = rows(&base);
+    let rows = frf_rows(&base, &[("payload-mass", 5.0)], 3);
+    let null_rows = frf_rows(&base, &[], 4);
     let modal = identified(&rows);
     println!(
         "data: {} FRF lines, {} identified modes at {} positions",
@@ -86,11 +94,22 @@ fn main() {
         .unwrap_or(5);
     let positions = modal.positions();
     let channels = features::default_channels();
-    let (mut full, mut table, mut one) = (vec![], vec![], vec![]);
-    let mut evaluations = 0;
+    let (mut full, mut null, mut table, mut one) = (vec![], vec![], vec![], vec![]);
+    let (mut evaluations, mut null_evaluations) = (0, 0);
+    let mut null_verdict = String::new();
     for _ in 0..samples {
         full.push(time(|| {
             diagnose::diagnose(&base, &identified(&rows), &opts).expect("diagnose")
+        }));
+        null.push(time(|| {
+            let r = diagnose::diagnose(&base, &identified(&null_rows), &opts).expect("diagnose");
+            null_evaluations = r.evaluations;
+            null_verdict = format!(
+                "{:?}, {} detection limits",
+                r.verdict,
+                r.detection_limits.len()
+            );
+            r
         }));
         table.push(time(|| {
             let r = diagnose::diagnose(&base, &modal, &opts).expect("diagnose");
@@ -101,12 +120,22 @@ fn main() {
             features::modes_of(&base, &positions, &channels, (10.0, 1500.0)).expect("modes")
         }));
     }
-    let (f, t, o) = (median(&mut full), median(&mut table), median(&mut one));
+    let (f, n, t, o) = (
+        median(&mut full),
+        median(&mut null),
+        median(&mut table),
+        median(&mut one),
+    );
     println!("{samples} interleaved samples, medians:");
     println!(
         "  diagnose from FRFs        {:8.2} s   ({:.0}× one evaluation)",
         f.as_secs_f64(),
         f.as_secs_f64() / o.as_secs_f64()
+    );
+    println!(
+        "  diagnose null data, FRFs  {:8.2} s   ({:.0}× one evaluation; {null_evaluations} evaluations counted; {null_verdict})",
+        n.as_secs_f64(),
+        n.as_secs_f64() / o.as_secs_f64()
     );
     println!(
         "  diagnose from the table   {:8.2} s   ({:.0}× one evaluation; {evaluations} evaluations counted)",
@@ -117,5 +146,5 @@ fn main() {
         "  one model evaluation      {:8.2} ms",
         o.as_secs_f64() * 1e3
     );
-    println!("  target: diagnose from FRFs under 10 s on 2 cores");
+    println!("  target: diagnose from FRFs (either data) under 10 s on 2 cores");
 }

@@ -56,6 +56,36 @@ fn null_is_none_and_out_of_vocabulary_is_unexplained() {
     assert!(o.iter().all(|o| o.right), "{table}\n{o:#?}");
 }
 
+/// Null FRF data of the complete model (no decoy: the baseline is the truth's model, only
+/// scattered ±2 %) are `none`. Before the pairing ignored a channel where a mode does not
+/// stand above the noise (`diagnose::measured`'s visibility), 7 of 40 such draws (seeds
+/// 1–40) had a false alarm: a lateral mode's noise-fitted visibility on the motor channel
+/// paired it with the wrong model mode, and a parameter change of 1–2 % flipped the pairing
+/// back (a drop of χ² by 9, `parameter:table.mass` named). Seeds 4, 21, 35 were named, 11
+/// and 30 `ambiguous` among parameters.
+#[test]
+fn null_frfs_of_the_complete_model_are_none() {
+    let model = default_drive();
+    let null = standard_cases()
+        .into_iter()
+        .find(|c| c.size == Size::Null)
+        .unwrap();
+    let opts = TrialOptions {
+        frf: true,
+        decoys: 0,
+        ..TrialOptions::default()
+    };
+    use rayon::prelude::*;
+    let o: Vec<Outcome> = [4, 11, 21, 30, 35]
+        .par_iter()
+        .map(|&s| run(&model, &null, s, &opts).expect("trial runs").0)
+        .collect();
+    for x in &o {
+        assert!(x.decoys.is_empty(), "{x:#?}");
+        assert!(x.right, "null draw {} without decoy: {x:#?}", x.seed);
+    }
+}
+
 /// FRFs through identification, with the amplitude features (the default): the null draws
 /// that gave false alarms before the amplitudes were limited to modes the model shows alone
 /// on their channel (seeds 1004, 1006, 1008: a lateral mode's residue on a channel where the
@@ -74,8 +104,11 @@ fn frf_amplitudes_name_the_coupling_without_false_alarms() {
             .find(|c| c.name == name && c.size == size)
             .unwrap()
     };
+    // the draws below were found on four channel pairs (the table's vertical driving point
+    // too, as the trials drew before 2026-12-24), and they are kept on those data
     let frf = TrialOptions {
         frf: true,
+        channels: feeddrive::diagnose::features::default_channels(),
         ..TrialOptions::default()
     };
     let mut no_amplitudes = frf.clone();

@@ -40,8 +40,10 @@ pub struct MeasuredMode {
     /// Standard uncertainty of the frequency, relative (e.g. from the identification); `None`:
     /// not known (a published table), the diagnosis' stated default is used.
     pub freq_rel_sigma: Option<f64>,
-    /// Relative visibility per channel pair (peak height over the strongest peak of that
-    /// pair in the band); empty when the data do not say (a modal table).
+    /// Relative visibility per channel pair: the mode's peak over the FRF at that line, 0
+    /// where the mode does not stand above the channel's noise (identified modes,
+    /// `measured::from_frf_rows`); the true model's (as [`ModelMode::visibility`], `synth`'s
+    /// modal tables); empty when the data do not say (a published modal table).
     pub visibility: BTreeMap<String, f64>,
     /// Excitation level of the data the mode comes from (the `level` column: rms of the
     /// input channel, SI units), if stated.

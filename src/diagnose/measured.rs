@@ -236,11 +236,7 @@ pub fn from_frf_rows(
                 freq_hz: m.freq_hz,
                 damping_ratio: Some(m.damping_ratio),
                 freq_rel_sigma: Some(sigma),
-                visibility: m
-                    .channels
-                    .iter()
-                    .map(|c| (c.channel.clone(), c.visibility.min(1.0)))
-                    .collect(),
+                visibility: visibility(m),
                 level,
                 residues: residues(m, sigma, typical, lines),
                 shape_residues: shape_residues(m, sigma, typical, lines),
@@ -248,6 +244,25 @@ pub fn from_frf_rows(
         }
     }
     Ok(out)
+}
+
+/// Identified mode `m`'s visibility per channel, for the pairing: the identification's
+/// (its peak over the fitted FRF at that line, at most 1) where the mode shows, 0 where it
+/// does not stand above the channel's noise (the identification's `shows`). There the fitted
+/// residue is the noise's and so is its visibility: in a null FRF draw (bench data, seed 4)
+/// a lateral mode at 767 Hz that the motor channel shows at 0.017 in truth had a fitted
+/// visibility of 1.0 there (the fitted FRF is small between the motor's modes), which
+/// paired it with the model's vertical mode 2.4 % away instead of its own partner 0.07 %
+/// away; a 1.5 % change of the table mass flipped it back, and `parameter:table.mass` was
+/// named on null data.
+fn visibility(m: &identify::IdentifiedMode) -> BTreeMap<String, f64> {
+    m.channels
+        .iter()
+        .map(|c| {
+            let v = if c.shows { c.visibility.min(1.0) } else { 0.0 };
+            (c.channel.clone(), v)
+        })
+        .collect()
 }
 
 /// The median line spacing \[Hz\] of a position's FRFs (NaN without two lines).
@@ -431,6 +446,33 @@ mod tests {
                 disagrees: false,
             },
         }
+    }
+
+    /// A channel where the mode does not stand above the noise has visibility 0 for the
+    /// pairing, whatever the fitted residue's share of the fitted FRF there (the noise's);
+    /// where it shows, the identification's visibility, at most 1.
+    #[test]
+    fn a_channel_below_the_noise_has_no_visibility() {
+        let channel = |name: &str, visibility: f64, shows: bool| identify::ChannelParticipation {
+            channel: name.into(),
+            residue_abs: 1.0,
+            residue_phase: 0.0,
+            visibility,
+            peak: 1.0,
+            peak_over_noise: if shows { 50.0 } else { 1.0 },
+            peak_over_floor: if shows { 50.0 } else { 1.0 },
+            shows,
+        };
+        let mut m = mode(767.0, 0.015, 767.0, 20);
+        m.channels = vec![
+            channel("motor.torque→motor.angle", 1.0, false),
+            channel("table.force.y→table.disp.y", 0.4, true),
+            channel("table.force.x→table.disp.x", 1.2, true),
+        ];
+        let v = visibility(&m);
+        assert_eq!(v["motor.torque→motor.angle"], 0.0);
+        assert_eq!(v["table.force.y→table.disp.y"], 0.4);
+        assert_eq!(v["table.force.x→table.disp.x"], 1.0);
     }
 
     /// Each widening adds in quadrature; a stable mode at or below the typical damping, with

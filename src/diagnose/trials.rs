@@ -8,6 +8,7 @@
 //! `cargo run --release --example diagnose_rates` prints the table of these rates; the test
 //! suite runs a few draws of each case (`tests/diagnose_realistic.rs`).
 
+use super::features::ChannelPair;
 use super::synth::{synthesize, synthesize_frf, SynthSpec};
 use super::{diagnose, CandidateScore, DiagnoseError, DiagnoseOptions, Diagnosis, Verdict};
 use crate::excite::SplitMix64;
@@ -68,6 +69,24 @@ pub struct Case {
     pub strength_exponent: f64,
 }
 
+/// The channel pairs of the issue's modal test (issue 10): the motor's torque → angle and
+/// the table's lateral driving points x and y (`motor.torque>motor.angle`,
+/// `table.force.x>table.disp.x`, `table.force.y>table.disp.y`). Not the vertical one
+/// ([`super::features::default_channels`] has it too): a rig seldom excites the table
+/// vertically, and without it the table's vertical modes show only through their coupling
+/// to the other channels.
+#[must_use]
+pub fn test_rig_channels() -> Vec<ChannelPair> {
+    [
+        ("motor.torque", "motor.angle"),
+        ("table.force.x", "table.disp.x"),
+        ("table.force.y", "table.disp.y"),
+    ]
+    .iter()
+    .map(|(i, o)| ((*i).to_string(), (*o).to_string()))
+    .collect()
+}
+
 /// The data a trial draws.
 #[derive(Debug, Clone)]
 pub struct TrialOptions {
@@ -75,6 +94,9 @@ pub struct TrialOptions {
     pub positions: Vec<f64>,
     /// Band \[Hz\] (default 10–1500).
     pub band_hz: (f64, f64),
+    /// The channel pairs measured (default: a modal test's three driving points,
+    /// [`test_rig_channels`]).
+    pub channels: Vec<ChannelPair>,
     /// Modal tables (`false`, default) or FRFs identified by `diagnose` (`true`).
     pub frf: bool,
     /// FRF line spacing \[Hz\] (default 0.5).
@@ -102,6 +124,7 @@ impl Default for TrialOptions {
         TrialOptions {
             positions: vec![0.05, 0.125, 0.2, 0.275, 0.35],
             band_hz: (10.0, 1500.0),
+            channels: test_rig_channels(),
             frf: false,
             df_hz: 0.5,
             frf_noise: 0.015,
@@ -342,6 +365,7 @@ pub fn run(
         hidden: case.hidden.clone(),
         positions: opts.positions.clone(),
         band_hz: opts.band_hz,
+        channels: opts.channels.clone(),
         perturb: opts.perturb,
         freq_noise: opts.freq_noise,
         floor: opts.floor,
