@@ -14,13 +14,13 @@
 //! * `diagnose from the modal table`: the same data's identified modes given as a table
 //!   (identification done once, outside the timing).
 //! * baseline: one model evaluation (`features::modes_of`: the modes of the baseline at the
-//!   5 positions with their visibility), so that the ratio — the diagnosis in units of model
+//!   5 positions on the measured channels, with their visibility), so that the ratio — the diagnosis in units of model
 //!   evaluations — is meaningful on a loaded machine. `Diagnosis::evaluations` counts them.
 //!
 //! The three are interleaved: one sample of each in turn (criterion groups run one after the
 //! other, so a load that changes between them would bias a ratio of separate groups).
 
-use feeddrive::diagnose::{self, features, synth, DiagnoseOptions};
+use feeddrive::diagnose::{self, features, synth, trials, DiagnoseOptions};
 use feeddrive::identify::IdentifyOptions;
 use feeddrive::model::{samples, DriveModel};
 use feeddrive::urdf::{self, UrdfOptions};
@@ -36,14 +36,7 @@ fn frf_rows(
     let spec = synth::SynthSpec {
         hidden: hidden.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
         positions: vec![0.05, 0.125, 0.2, 0.275, 0.35],
-        channels: [
-            ("motor.torque", "motor.angle"),
-            ("table.force.x", "table.disp.x"),
-            ("table.force.y", "table.disp.y"),
-        ]
-        .iter()
-        .map(|(i, o)| (i.to_string(), o.to_string()))
-        .collect(),
+        channels: trials::test_rig_channels(),
         band_hz: (10.0, 1500.0),
         perturb: 0.02,
         floor: 0.002,
@@ -93,7 +86,7 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
     let positions = modal.positions();
-    let channels = features::default_channels();
+    let channels = modal.channels.clone();
     let (mut full, mut null, mut table, mut one) = (vec![], vec![], vec![], vec![]);
     let (mut evaluations, mut null_evaluations) = (0, 0);
     let mut null_verdict = String::new();

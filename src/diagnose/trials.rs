@@ -75,16 +75,14 @@ pub struct Case {
 /// ([`super::features::default_channels`] has it too): a rig seldom excites the table
 /// vertically, and without it the table's vertical modes show only through their coupling
 /// to the other channels.
+/// The same three as the identification's realistic draws
+/// ([`crate::identify::realistic::CHANNELS`]).
 #[must_use]
 pub fn test_rig_channels() -> Vec<ChannelPair> {
-    [
-        ("motor.torque", "motor.angle"),
-        ("table.force.x", "table.disp.x"),
-        ("table.force.y", "table.disp.y"),
-    ]
-    .iter()
-    .map(|(i, o)| ((*i).to_string(), (*o).to_string()))
-    .collect()
+    crate::identify::realistic::CHANNELS
+        .iter()
+        .map(|(i, o)| ((*i).to_string(), (*o).to_string()))
+        .collect()
 }
 
 /// The data a trial draws.
