@@ -14,10 +14,10 @@
 //! * `diagnose from the modal table`: the same data's identified modes given as a table
 //!   (identification done once, outside the timing).
 //! * baseline: one model evaluation (`features::modes_of`: the modes of the baseline at the
-//!   5 positions on the measured channels, with their visibility), so that the ratio — the diagnosis in units of model
-//!   evaluations — is meaningful on a loaded machine. `Diagnosis::evaluations` counts them.
+//!   5 positions on the measured channels, with their visibility), so that the ratio — the
+//!   diagnosis in units of model evaluations — is meaningful on a loaded machine. `Diagnosis::evaluations` counts them.
 //!
-//! The three are interleaved: one sample of each in turn (criterion groups run one after the
+//! The four are interleaved: one sample of each in turn (criterion groups run one after the
 //! other, so a load that changes between them would bias a ratio of separate groups).
 
 use feeddrive::diagnose::{self, features, synth, trials, DiagnoseOptions};

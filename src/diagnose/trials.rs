@@ -74,8 +74,7 @@ pub struct Case {
 /// `table.force.x>table.disp.x`, `table.force.y>table.disp.y`). Not the vertical one
 /// ([`super::features::default_channels`] has it too): a rig seldom excites the table
 /// vertically, and without it the table's vertical modes show only through their coupling
-/// to the other channels.
-/// The same three as the identification's realistic draws
+/// to the other channels. The same three as the identification's realistic draws
 /// ([`crate::identify::realistic::CHANNELS`]).
 #[must_use]
 pub fn test_rig_channels() -> Vec<ChannelPair> {
