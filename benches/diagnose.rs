@@ -15,7 +15,8 @@
 //!   (identification done once, outside the timing).
 //! * baseline: one model evaluation (`features::modes_of`: the modes of the baseline at the
 //!   5 positions on the measured channels, with their visibility), so that the ratio — the
-//!   diagnosis in units of model evaluations — is meaningful on a loaded machine. `Diagnosis::evaluations` counts them.
+//!   diagnosis in units of model evaluations — is meaningful on a loaded machine.
+//!   `Diagnosis::evaluations` counts them.
 //!
 //! The four are interleaved: one sample of each in turn (criterion groups run one after the
 //! other, so a load that changes between them would bias a ratio of separate groups).
