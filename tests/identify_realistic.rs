@@ -23,6 +23,11 @@ struct Totals {
     found: usize,
     spurious: usize,
     all_found: usize,
+    /// Modes the data can show ([`feeddrive::identify::realistic::Score::detectable`]).
+    detectable: usize,
+    detectable_found: usize,
+    /// Draws with every such mode found.
+    detectable_whole: usize,
     close_required: usize,
     close_found: usize,
     warned: usize,
@@ -96,6 +101,9 @@ fn run(seeds: std::ops::Range<u64>) -> Totals {
         found: 0,
         spurious: 0,
         all_found: 0,
+        detectable: 0,
+        detectable_found: 0,
+        detectable_whole: 0,
         close_required: 0,
         close_found: 0,
         warned: 0,
@@ -123,6 +131,9 @@ fn run(seeds: std::ops::Range<u64>) -> Totals {
         t.found += s.found;
         t.spurious += s.spurious;
         t.all_found += usize::from(s.found == s.required);
+        t.detectable += s.detectable;
+        t.detectable_found += s.detectable_found;
+        t.detectable_whole += usize::from(s.detectable_found == s.detectable);
         t.warned += usize::from(!r.warnings.is_empty());
         for &(f, z, p) in &s.errors {
             if p >= 20.0 {
@@ -193,6 +204,14 @@ fn report(t: &mut Totals) {
         t.spurious,
         t.spurious as f64 / t.draws as f64,
         t.warned
+    );
+    println!(
+        "modes the data can show (no other true mode within 1 %, ≥ 4× the whole noise, relative part and floor): {} of {} found ({:.1} %), all found in {} draws ({:.1} %)",
+        t.detectable_found,
+        t.detectable,
+        100.0 * t.detectable_found as f64 / t.detectable as f64,
+        t.detectable_whole,
+        100.0 * t.detectable_whole as f64 / t.draws as f64
     );
     for (label, f, z) in [
         ("≥ 20× the floor", &mut t.f_err_strong, &mut t.z_err_strong),

@@ -31,6 +31,11 @@ pub struct TrueMode {
     pub modal_constant: Vec<f64>,
     /// Peak of the mode's own term `c/(2ζω_r ω_d)` over the channel's absolute floor.
     pub peak_over_floor: Vec<f64>,
+    /// The same peak over the channel's whole noise at the line nearest the mode (complex
+    /// standard deviation: the relative part of the exact `|H|` there and the floor). Below
+    /// the floor's count where the FRF is large: a mode beside a mass line or on a strong
+    /// neighbour's flank is hidden by the relative noise.
+    pub peak_over_noise: Vec<f64>,
     /// One of a close pair (3–5 % apart).
     pub close: bool,
 }
@@ -40,6 +45,11 @@ impl TrueMode {
     #[must_use]
     pub fn best_over_floor(&self) -> f64 {
         self.peak_over_floor.iter().copied().fold(0.0, f64::max)
+    }
+    /// Largest peak-over-noise over the channels.
+    #[must_use]
+    pub fn best_over_noise(&self) -> f64 {
+        self.peak_over_noise.iter().copied().fold(0.0, f64::max)
     }
 }
 
@@ -264,6 +274,13 @@ pub fn draw_with(seed: u64, position_m: f64, spec: &Spec) -> Draw {
             peak_over_floor: (0..3)
                 .map(|p| c[p] / (2.0 * zeta * TAU * fr * wd(fr)) / floor[p])
                 .collect(),
+            peak_over_noise: (0..3)
+                .map(|p| {
+                    let k = (((fr - spec.f_lo) / spec.df).round() as usize).min(n - 1);
+                    let noise = (spec.relative * exact[p][k].norm()).hypot(floor[p]);
+                    c[p] / (2.0 * zeta * TAU * fr * wd(fr)) / noise
+                })
+                .collect(),
             close: cl,
         })
         .collect();
@@ -290,6 +307,13 @@ pub struct Score {
     /// Relative frequency and damping errors of the found required modes, with their best
     /// peak over the floor.
     pub errors: Vec<(f64, f64, f64)>,
+    /// Required modes that the data can show: no other true mode within the match radius
+    /// (1 %, a third of the half-power band at ζ = 1.5 %: one pole can only match one of two
+    /// such modes) and as far over the whole noise as required over the floor
+    /// ([`TrueMode::peak_over_noise`]).
+    pub detectable: usize,
+    /// … of them identified.
+    pub detectable_found: usize,
 }
 
 /// Match identified modes `(freq, damping)` with the truth: a true mode is found if an
@@ -339,7 +363,57 @@ pub fn score(truth: &[TrueMode], identified: &[(f64, f64)], required_over_floor:
                 }
                 None => s.missed.push((t.freq_hz, t.best_over_floor())),
             }
+            let alone = truth
+                .iter()
+                .enumerate()
+                .all(|(k, o)| k == i || (o.freq_hz / t.freq_hz - 1.0).abs() >= 0.01);
+            if alone && t.best_over_noise() >= required_over_floor {
+                s.detectable += 1;
+                s.detectable_found += usize::from(matched[i].is_some());
+            }
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mode(freq_hz: f64, over_floor: f64, over_noise: f64) -> TrueMode {
+        TrueMode {
+            freq_hz,
+            damping_ratio: 0.015,
+            modal_constant: vec![1.0],
+            peak_over_floor: vec![over_floor],
+            peak_over_noise: vec![over_noise],
+            close: false,
+        }
+    }
+
+    #[test]
+    fn a_mode_the_data_cannot_show_is_required_but_not_detectable() {
+        let truth = [
+            mode(100.0, 50.0, 20.0),
+            // 0.3 % from the next: one pole can match only one of them
+            mode(300.0, 30.0, 10.0),
+            mode(300.9, 8.0, 6.0),
+            // over the floor, hidden by the relative noise
+            mode(600.0, 6.0, 2.0),
+        ];
+        let s = score(&truth, &[(100.1, 0.015), (300.2, 0.015)], 4.0);
+        assert_eq!((s.required, s.found), (4, 2));
+        assert_eq!((s.detectable, s.detectable_found), (1, 1));
+    }
+
+    #[test]
+    fn the_whole_noise_is_at_least_the_floor() {
+        for seed in 1..=5 {
+            for m in &draw(seed, 0.2).modes {
+                for (n, f) in m.peak_over_noise.iter().zip(&m.peak_over_floor) {
+                    assert!(n <= f && *n > 0.0, "seed {seed}: {m:?}");
+                }
+            }
+        }
+    }
 }
