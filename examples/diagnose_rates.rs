@@ -12,7 +12,9 @@
 //! `--no-amplitudes` switches the FRF amplitude features off (`amplitude_tolerance` 0; on by
 //! default), to see what they add. `--case NAME` (repeatable) runs only the cases of that
 //! hidden effect (`none` for the null data, `flexible frame behind the thrust bearing` out of
-//! the vocabulary). `--out DIR` (default `out/diagnose_rates`).
+//! the vocabulary). `--scatter F` sets the truth's parameter scatter (uniform ±F on every
+//! parameter, default 0.02; 0: the truth is the baseline plus the hidden effect, to see what the
+//! scatter costs a strength). `--out DIR` (default `out/diagnose_rates`).
 //!
 //! Prints the Markdown table of the README and writes it with every draw's outcome to
 //! `out/diagnose_rates/` (`rates.md`, `outcomes.csv`).
@@ -29,6 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut amplitudes = true;
     let mut out = std::path::PathBuf::from("out/diagnose_rates");
     let mut only: Vec<String> = Vec::new();
+    let mut perturb = TrialOptions::default().perturb;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -43,9 +46,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--no-amplitudes" => amplitudes = false,
             "--case" => only.push(it.next().ok_or("--case: expected a case name")?.clone()),
             "--out" => out = it.next().ok_or("--out: expected a directory")?.into(),
+            "--scatter" => {
+                perturb = it
+                    .next()
+                    .and_then(|s| s.parse().ok())
+                    .filter(|x: &f64| (0.0..0.5).contains(x))
+                    .ok_or("--scatter: expected the truth's parameter scatter, a fraction in [0, 0.5), e.g. 0.02")?;
+            }
             other => {
                 return Err(format!(
-                "unknown argument `{other}`; expected --draws N, --frf, --no-amplitudes, --case NAME, --out DIR"
+                "unknown argument `{other}`; expected --draws N, --frf, --no-amplitudes, --case NAME, --scatter F, --out DIR"
             )
                 .into())
             }
@@ -68,6 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut opts = TrialOptions {
         frf,
+        perturb,
         ..TrialOptions::default()
     };
     if !amplitudes {
@@ -93,7 +104,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     bar.finish_and_clear();
     let table = rate_table(&cases, &outcomes);
     println!(
-        "{} draws per case, {} data{}, {:.0} s\n\n{table}",
+        "{} draws per case, {} data{}, parameter scatter ±{:.1} %, {:.0} s\n\n{table}",
         draws,
         if frf {
             "FRF (identified)"
@@ -105,6 +116,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         } else {
             ""
         },
+        perturb * 100.0,
         t0.elapsed().as_secs_f64()
     );
     let dir = out.as_path();
