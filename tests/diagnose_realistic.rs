@@ -86,6 +86,35 @@ fn null_frfs_of_the_complete_model_are_none() {
     }
 }
 
+/// A candidate whose gain comes from pairing a measured mode with another model mode is not
+/// added (`explain`'s check at the candidate's pairing): null FRF draw 1004 of the trials (3
+/// channel pairs, the coupling decoy), at 200 mm one identified mode at 239.2 Hz where the
+/// truth has two (232.4 and 238.9 Hz); the baseline pairs it with its 234.4 Hz mode, a table
+/// mass 0.2 % lower with its 240.9 Hz mode, and χ² fell by 6 in that step, so
+/// `parameter:table.mass` and `parameter:nut.ball_stiffness` came out `ambiguous`. With the
+/// baseline held at the candidate's pairing (and the scatter's covariance at it) the gain is 2.
+#[test]
+fn a_gain_made_by_a_pairing_flip_is_no_explanation() {
+    let model = default_drive();
+    let null = standard_cases()
+        .into_iter()
+        .find(|c| c.size == Size::Null)
+        .unwrap();
+    let opts = TrialOptions {
+        frf: true,
+        ..TrialOptions::default()
+    };
+    let (o, d) = run(&model, &null, 1004, &opts).expect("trial runs");
+    assert!(o.right, "null draw 1004: {o:#?}");
+    assert!(
+        d.evidence
+            .iter()
+            .any(|e| e.contains("by pairing a measured mode with another model mode")),
+        "the check names the pairing: {:#?}",
+        d.evidence
+    );
+}
+
 /// FRFs through identification, with the amplitude features (the default): the null draws
 /// that gave false alarms before the amplitudes were limited to modes the model shows alone
 /// on their channel (seeds 1004, 1006, 1008: a lateral mode's residue on a channel where the

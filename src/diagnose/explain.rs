@@ -2,6 +2,7 @@
 //! ranges, rivals), with a backfit of earlier choices once later effects are in.
 
 use super::candidates::{self, apply, Candidate};
+use super::features::ModelMode;
 use super::problem::{cosine, fit_candidate, Evaluation, Fitted, Problem};
 use super::{backfit, held_out};
 use super::{CandidateScore, DiagnoseOptions};
@@ -138,6 +139,20 @@ pub(super) fn explain(
                 ));
                 break;
             }
+            let k_ln_n = fitted[0].cand.params.len() as f64 * ln_n;
+            if let Some((alt, alt_best)) =
+                chi2_in_pairing_of(prob, &current, &fitted[0], opts.parameter_scatter)
+                    .filter(|(alt, alt_best)| alt - alt_best - k_ln_n < opts.min_bic_gain)
+            {
+                evidence.push(format!(
+                    "step {step}: the best candidate `{}` lowers χ² from {chi2_current:.1} to {:.1} by pairing a measured mode with another model mode: with that pairing (and the scatter's covariance at it) the model without it has χ² {alt:.1}, with it {alt_best:.1} (BIC gain {:.1} < {}): not added",
+                    fitted[0].cand.id,
+                    fitted[0].chi2,
+                    alt - alt_best - k_ln_n,
+                    opts.min_bic_gain
+                ));
+                break;
+            }
             let rivals: Vec<&Fitted> = fitted[1..n_ok]
                 .iter()
                 .filter(|f| bic(f) - b0 < opts.ambiguity_bic)
@@ -265,6 +280,56 @@ pub(super) fn explain(
         evidence,
         partial: partial.map(|p| (p, partial_bic)),
     }
+}
+
+/// χ² of `current` held at the pairing of `best`'s fitted model, and χ² of that fitted
+/// model, both under the parameter scatter's covariance linearised at that pairing; None
+/// where the pairing is `current`'s own or does not carry over (another number of modes at a
+/// position, [`Problem::evaluate_paired`]).
+///
+/// The pairing is a discrete choice (frequency distance and channel visibility, not χ²), so a
+/// model's χ² can jump where a small change of a parameter makes a measured mode change
+/// partner. A candidate's gain that the model without it reaches at the candidate's own
+/// pairing is that jump, not the candidate's. Measured on null FRFs of 3 channel pairs (FRF
+/// trial 1004, coupling decoy): at 200 mm the identification found one mode at 239.2 Hz where
+/// the truth has two (232.4 and 238.9 Hz); the baseline paired it with its 234.4 Hz mode, a
+/// table mass 0.2 % lower with its 240.9 Hz mode (χ² fell by 6 in that step), and
+/// `parameter:table.mass` and `parameter:nut.ball_stiffness` came out `ambiguous`. Held at
+/// that pairing, the baseline has χ² 16.1 against the candidate's 10.6: a BIC gain of 2.
+fn chi2_in_pairing_of(
+    prob: &Problem<'_>,
+    current: &DriveModel,
+    best: &Fitted,
+    scatter: f64,
+) -> Option<(f64, f64)> {
+    let own = prob.evaluate(current).ok()?;
+    let with = prob
+        .evaluate(&apply(current, &best.cand, &best.values))
+        .ok()?;
+    let ascending = |modes: &[ModelMode]| modes.windows(2).all(|w| w[0].freq_hz <= w[1].freq_hz);
+    let carries_over = own.modes.len() == with.modes.len()
+        && own
+            .modes
+            .iter()
+            .zip(&with.modes)
+            .all(|(a, b)| a.len() == b.len() && ascending(a) && ascending(b));
+    if with.pairs == own.pairs || !carries_over {
+        return None;
+    }
+    debug_assert!(
+        prob.evaluate_paired(&own.modes, &own.pairs)
+            .is_some_and(|x| x.raw == own.raw),
+        "a model held at its own pairing is its own evaluation"
+    );
+    let e = prob.evaluate_paired(&own.modes, &with.pairs)?;
+    // the covariance too at that pairing (its sensitivities those of the new partners),
+    // and the candidate's χ² under it
+    let chi2 = |cov: &Option<super::nuisance::Covariance>, e: &Evaluation| match cov {
+        Some(c) => c.whiten(&e.raw).norm_squared(),
+        None => e.residuals.norm_squared(),
+    };
+    let cov = prob.correlated_paired(current, &e, scatter, true);
+    Some((chi2(&cov, &e), chi2(&cov, &with)))
 }
 
 /// `values` (one per parameter of `cand`) keyed by the parameters' names.

@@ -20,6 +20,8 @@
 //!    added and nothing is ambiguous; `named` only if what was added removes at least 70 % of
 //!    the excess `χ² − n`, else `unexplained`. An implausible fit (a recalibration outside its
 //!    range) that beats everything plausible by 10 ("very strong") makes the gap `unexplained`.
+//!    A gain the pairing makes (the best fit pairs a measured mode with another model mode,
+//!    and at that pairing the model without it gains less than 6) is not added.
 //! 6. **Add** the effect(s) to the model and re-simulate: the gap before and after.
 
 pub mod amplitudes;

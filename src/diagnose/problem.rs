@@ -71,6 +71,57 @@ impl Problem<'_> {
         let xs: Vec<f64> = idx.iter().map(|&i| self.positions[i]).collect();
         let modes = model_modes(&lin, &xs, &self.channels, self.band)?;
         let pairs = self.pair(&idx, &modes);
+        Ok(self.features_of(&idx, modes, pairs, only.is_some()))
+    }
+
+    /// `model`'s evaluation with the partners `pairs` (as an [`Evaluation`]'s, every
+    /// position) instead of its own pairing; None where they do not carry over
+    /// ([`Problem::evaluate_paired`]) or the model cannot be evaluated.
+    pub(super) fn evaluate_keeping(
+        &self,
+        model: &DriveModel,
+        pairs: &[Vec<Option<usize>>],
+    ) -> Option<Evaluation> {
+        self.evaluations
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let lin = self.lin0.with_model(model).ok()?;
+        let modes = model_modes(&lin, &self.positions, &self.channels, self.band).ok()?;
+        self.evaluate_paired(&modes, pairs)
+    }
+
+    /// The evaluation of the model whose modes at every position are `modes` (as an
+    /// [`Evaluation`]'s) with the partners `pairs` instead of its own pairing: None where
+    /// they do not fit those modes (another number of positions or of modes at one, a
+    /// partner index beyond them). Model modes are in ascending frequency at each position,
+    /// so a pairing carries over between two models with as many modes where no two cross.
+    pub(super) fn evaluate_paired(
+        &self,
+        modes: &[Vec<ModelMode>],
+        pairs: &[Vec<Option<usize>>],
+    ) -> Option<Evaluation> {
+        let n = self.positions.len();
+        let fits = modes.len() == n
+            && pairs.len() == n
+            && (0..n).all(|p| {
+                pairs[p].len() == self.per_position[p].len()
+                    && pairs[p].iter().flatten().all(|&j| j < modes[p].len())
+            });
+        fits.then(|| {
+            let idx: Vec<usize> = (0..n).collect();
+            self.features_of(&idx, modes.to_vec(), pairs.to_vec(), false)
+        })
+    }
+
+    /// The features of model `modes` (one list per entry of `idx`) paired as `pairs`:
+    /// frequency errors, amplitude errors, whitened (under the features' covariance, its
+    /// subset for the positions `idx` where `subset`).
+    fn features_of(
+        &self,
+        idx: &[usize],
+        modes: Vec<Vec<ModelMode>>,
+        pairs: Vec<Vec<Option<usize>>>,
+        subset: bool,
+    ) -> Evaluation {
         let mut raw = Vec::new();
         let mut sig = Vec::new();
         let mut features = Vec::new();
@@ -110,19 +161,19 @@ impl Problem<'_> {
         }
         let raw = DVector::from_vec(raw);
         let residuals = match &self.cov {
-            Some(c) if only.is_none() => c.whiten(&raw),
+            Some(c) if !subset => c.whiten(&raw),
             Some(c) => c.subset(&features).map_or_else(
                 || DVector::from_element(raw.len(), f64::NAN),
                 |s| s.whiten(&raw),
             ),
             None => DVector::from_fn(raw.len(), |i, _| raw[i] / sig[i]),
         };
-        Ok(Evaluation {
+        Evaluation {
             modes,
             pairs,
             residuals,
             raw,
-        })
+        }
     }
 
     /// The pairs of the measured modes at positions `idx` with `modes` (one list per entry of
@@ -173,6 +224,18 @@ impl Problem<'_> {
         e0: &Evaluation,
         scatter: f64,
     ) -> Option<nuisance::Covariance> {
+        self.correlated_paired(baseline, e0, scatter, false)
+    }
+
+    /// [`Problem::correlated`]; with `keep_pairs`, every perturbed model is paired as `e0`
+    /// is (its sensitivities at `e0`'s pairing, not at the perturbed model's own).
+    pub(super) fn correlated_paired(
+        &self,
+        baseline: &DriveModel,
+        e0: &Evaluation,
+        scatter: f64,
+        keep_pairs: bool,
+    ) -> Option<nuisance::Covariance> {
         if scatter <= 0.0 {
             return None;
         }
@@ -189,7 +252,12 @@ impl Problem<'_> {
                     knob: candidates::Knob::Recalibrate(p),
                     params: vec![],
                 };
-                let e = self.evaluate(&apply(baseline, &c, &[1.0 + h])).ok()?;
+                let perturbed = apply(baseline, &c, &[1.0 + h]);
+                let e = if keep_pairs {
+                    self.evaluate_keeping(&perturbed, &e0.pairs)?
+                } else {
+                    self.evaluate(&perturbed).ok()?
+                };
                 let n_modes = self.n_modes();
                 Some(DVector::from_fn(e.raw.len(), |i, _| {
                     let s = (e.raw[i] - e0.raw[i]) / h.ln_1p();
