@@ -56,6 +56,14 @@ fn null_is_none_and_out_of_vocabulary_is_unexplained() {
     assert!(o.iter().all(|o| o.right), "{table}\n{o:#?}");
 }
 
+/// The trials' null case (no hidden effect).
+fn null_case() -> feeddrive::diagnose::trials::Case {
+    standard_cases()
+        .into_iter()
+        .find(|c| c.size == Size::Null)
+        .expect("the trials have a null case")
+}
+
 /// Null FRF data of the complete model (no decoy: the baseline is the truth's model, only
 /// scattered ±2 %) are `none`. Before the pairing ignored a channel where a mode does not
 /// stand above the noise (`diagnose::measured`'s visibility), 7 of 40 such draws (seeds
@@ -66,10 +74,7 @@ fn null_is_none_and_out_of_vocabulary_is_unexplained() {
 #[test]
 fn null_frfs_of_the_complete_model_are_none() {
     let model = default_drive();
-    let null = standard_cases()
-        .into_iter()
-        .find(|c| c.size == Size::Null)
-        .unwrap();
+    let null = null_case();
     let opts = TrialOptions {
         frf: true,
         decoys: 0,
@@ -96,10 +101,7 @@ fn null_frfs_of_the_complete_model_are_none() {
 #[test]
 fn a_gain_made_by_a_pairing_flip_is_no_explanation() {
     let model = default_drive();
-    let null = standard_cases()
-        .into_iter()
-        .find(|c| c.size == Size::Null)
-        .unwrap();
+    let null = null_case();
     let opts = TrialOptions {
         frf: true,
         ..TrialOptions::default()
