@@ -236,14 +236,16 @@ pub fn draw_with(seed: u64, position_m: f64, spec: &Spec) -> Draw {
         .iter()
         .map(|h| spec.floor_fraction * h.iter().map(|z| z.norm()).fold(0.0, f64::max))
         .collect();
+    // complex standard deviation of the noise on a line of exact value `z`, floor `fl`
+    let noise_sd =
+        |z: Complex64, fl: f64| (spec.relative * spec.relative * z.norm_sqr() + fl * fl).sqrt();
     let noisy: Vec<Vec<Complex64>> = exact
         .iter()
         .zip(&floor)
         .map(|(h, &fl)| {
             h.iter()
                 .map(|z| {
-                    let s = (spec.relative * spec.relative * z.norm_sqr() + fl * fl).sqrt()
-                        / 2f64.sqrt();
+                    let s = noise_sd(*z, fl) / 2f64.sqrt();
                     z + Complex64::new(s * rng.next_gaussian(), s * rng.next_gaussian())
                 })
                 .collect()
@@ -267,21 +269,22 @@ pub fn draw_with(seed: u64, position_m: f64, spec: &Spec) -> Draw {
         .zip(&consts)
         .zip(&close)
         .filter(|((&fr, _), _)| fr > spec.f_lo && fr < spec.f_hi)
-        .map(|((&fr, c), &cl)| TrueMode {
-            freq_hz: fr,
-            damping_ratio: zeta,
-            modal_constant: c.clone(),
-            peak_over_floor: (0..3)
-                .map(|p| c[p] / (2.0 * zeta * TAU * fr * wd(fr)) / floor[p])
-                .collect(),
-            peak_over_noise: (0..3)
-                .map(|p| {
-                    let k = (((fr - spec.f_lo) / spec.df).round() as usize).min(n - 1);
-                    let noise = (spec.relative * exact[p][k].norm()).hypot(floor[p]);
-                    c[p] / (2.0 * zeta * TAU * fr * wd(fr)) / noise
-                })
-                .collect(),
-            close: cl,
+        .map(|((&fr, c), &cl)| {
+            // the mode's own peak per channel, and the line nearest it
+            let peak: Vec<f64> = (0..3)
+                .map(|p| c[p] / (2.0 * zeta * TAU * fr * wd(fr)))
+                .collect();
+            let k = (((fr - spec.f_lo) / spec.df).round() as usize).min(n - 1);
+            TrueMode {
+                freq_hz: fr,
+                damping_ratio: zeta,
+                modal_constant: c.clone(),
+                peak_over_floor: (0..3).map(|p| peak[p] / floor[p]).collect(),
+                peak_over_noise: (0..3)
+                    .map(|p| peak[p] / noise_sd(exact[p][k], floor[p]))
+                    .collect(),
+                close: cl,
+            }
         })
         .collect();
     modes.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
@@ -307,7 +310,7 @@ pub struct Score {
     /// Relative frequency and damping errors of the found required modes, with their best
     /// peak over the floor.
     pub errors: Vec<(f64, f64, f64)>,
-    /// Required modes that the data can show: no other true mode within the match radius
+    /// Required modes that the data can show: no other true mode within [`MATCH_RADIUS`]
     /// (1 %, a third of the half-power band at ζ = 1.5 %: one pole can only match one of two
     /// such modes) and as far over the whole noise as required over the floor
     /// ([`TrueMode::peak_over_noise`]).
@@ -315,6 +318,9 @@ pub struct Score {
     /// … of them identified.
     pub detectable_found: usize,
 }
+
+/// Largest relative distance of an identified mode from the true mode it is found as.
+pub const MATCH_RADIUS: f64 = 0.01;
 
 /// Match identified modes `(freq, damping)` with the truth: a true mode is found if an
 /// identified mode lies within 1 % and nearer to it than to any other true mode.
@@ -328,7 +334,7 @@ pub fn score(truth: &[TrueMode], identified: &[(f64, f64)], required_over_floor:
                     .abs()
                     .total_cmp(&(truth[b].freq_hz / f - 1.0).abs())
             })
-            .filter(|&i| (truth[i].freq_hz / f - 1.0).abs() < 0.01)
+            .filter(|&i| (truth[i].freq_hz / f - 1.0).abs() < MATCH_RADIUS)
     };
     let mut matched = vec![None::<usize>; truth.len()];
     for (j, &(f, _)) in identified.iter().enumerate() {
@@ -366,7 +372,7 @@ pub fn score(truth: &[TrueMode], identified: &[(f64, f64)], required_over_floor:
             let alone = truth
                 .iter()
                 .enumerate()
-                .all(|(k, o)| k == i || (o.freq_hz / t.freq_hz - 1.0).abs() >= 0.01);
+                .all(|(k, o)| k == i || (o.freq_hz / t.freq_hz - 1.0).abs() >= MATCH_RADIUS);
             if alone && t.best_over_noise() >= required_over_floor {
                 s.detectable += 1;
                 s.detectable_found += usize::from(matched[i].is_some());
